@@ -1,0 +1,296 @@
+// pybind11 module robodolphin._core: the compiled models, the dynamics and the
+// simulator.  The Python package (robodolphin/) is the public face; this module
+// is private.  Long-running calls release the GIL.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <string>
+
+#include "robodolphin/dynamics.hpp"
+#include "robodolphin/gait.hpp"
+#include "robodolphin/model.hpp"
+#include "robodolphin/params.hpp"
+#include "robodolphin/simulate.hpp"
+
+namespace py = pybind11;
+using namespace robodolphin;
+
+namespace {
+
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+std::vector<double> vec(const Array& a, std::size_t n, const char* name) {
+  if (static_cast<std::size_t>(a.size()) != n)
+    throw std::invalid_argument(std::string(name) + " must have " + std::to_string(n) + " entries, got " +
+                                std::to_string(a.size()));
+  std::vector<double> out(a.data(), a.data() + n);
+  for (double v : out)
+    if (!std::isfinite(v)) throw std::invalid_argument(std::string(name) + " must be finite (got NaN/inf)");
+  return out;
+}
+
+py::array_t<double> to_array(const std::vector<double>& v, std::vector<py::ssize_t> shape) {
+  py::array_t<double> a(shape);
+  std::copy(v.begin(), v.end(), a.mutable_data());
+  return a;
+}
+
+hydro::Regime regime_of(const std::string& s) {
+  if (s == "auto") return hydro::Regime::Auto;
+  if (s == "lift") return hydro::Regime::Lift;
+  if (s == "plate") return hydro::Regime::Plate;
+  throw std::invalid_argument("regime must be 'auto', 'lift' or 'plate', got '" + s + "'");
+}
+
+std::vector<std::string> names(const char* const* p, int n) { return {p, p + n}; }
+
+py::dict evaluation(const Dynamics& d, const std::vector<double>& ydot) {
+  const int n = d.links(), nu = n + 2;
+  py::dict out;
+  out["ydot"] = to_array(ydot, {static_cast<py::ssize_t>(ydot.size())});
+  out["q"] = to_array(d.q(), {nu});
+  out["u"] = to_array(d.u(), {nu});
+  out["udot"] = to_array(d.udot(), {nu});
+  out["tau"] = to_array(d.tau(), {n - 1});
+  out["loads"] = to_array(d.loads(), {static_cast<py::ssize_t>(d.loads().size())});
+  out["mass_matrix"] = to_array(d.mass_matrix(), {nu, nu});
+  out["alpha"] = d.alpha();
+  out["branch"] = d.branch();
+  out["kinetic_energy"] = d.kinetic_energy();
+  out["joint_power"] = d.joint_power();
+  out["load_power"] = d.load_power();
+  out["drag_power"] = d.drag_power();
+  return out;
+}
+
+py::dict result_dict(const SimResult& r, int points) {
+  const py::ssize_t S = r.samples, n = r.links, nu = n + 2;
+  py::dict d;
+  d["t"] = to_array(r.t, {S});
+  d["q"] = to_array(r.q, {S, nu});
+  d["u"] = to_array(r.u, {S, nu});
+  d["udot"] = to_array(r.udot, {S, nu});
+  d["tau"] = to_array(r.tau, {S, n - 1});
+  d["positions"] = to_array(r.positions, {S, points, 2});
+  d["link_force"] = to_array(r.link_force, {S, n, 2});
+  d["link_moment"] = to_array(r.link_moment, {S, n});
+  d["alpha"] = to_array(r.alpha, {S});
+  py::array_t<int> st(S);
+  std::copy(r.stalled.begin(), r.stalled.end(), st.mutable_data());
+  d["stalled"] = st;
+  d["power"] = to_array(r.power, {S});
+  d["kinetic_energy"] = to_array(r.kinetic_energy, {S});
+  d["load_power"] = to_array(r.load_power, {S});
+  d["drag_power"] = to_array(r.drag_power, {S});
+  d["period"] = r.period;
+  d["duration"] = r.duration;
+  d["mean_speed"] = r.mean_speed;
+  d["period_mean_speed"] = r.period_mean_speed;
+  d["torque_amplitude"] = r.torque_amplitude;
+  d["mean_power"] = r.mean_power;
+  d["settle_time"] = r.settle_time;
+  d["y_end"] = r.y_end;
+  d["rhs_evals"] = r.rhs_evals;
+  d["steps"] = r.steps;
+  d["stall_switches"] = r.stall_switches;
+  d["wall_time"] = r.wall_time;
+  return d;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "robodolphin compiled core (private; use the robodolphin package)";
+  py::register_exception<SimulationError>(m, "SimulationError", PyExc_RuntimeError);
+
+  m.def("available_models", &available_models);
+
+  py::class_<GeneratedModel>(m, "GeneratedModel")
+      .def_readonly("links", &GeneratedModel::links)
+      .def_readonly("coords", &GeneratedModel::coords)
+      .def_property_readonly("param_names", [](const GeneratedModel& g) { return names(g.param_names, g.params); })
+      .def_property_readonly("load_names", [](const GeneratedModel& g) { return names(g.load_names, g.loads); })
+      .def_property_readonly("point_names", [](const GeneratedModel& g) { return names(g.point_names, g.points); })
+      .def("mass_matrix",
+           [](const GeneratedModel& g, const Array& q, const Array& p) {
+             auto qv = vec(q, g.coords, "q"), pv = vec(p, g.params, "p");
+             std::vector<double> M(g.coords * g.coords);
+             g.mass_matrix(qv.data(), pv.data(), M.data());
+             return to_array(M, {g.coords, g.coords});
+           },
+           py::arg("q"), py::arg("p"))
+      .def("forcing",
+           [](const GeneratedModel& g, const Array& q, const Array& u, const Array& p, const Array& loads) {
+             auto qv = vec(q, g.coords, "q"), uv = vec(u, g.coords, "u"), pv = vec(p, g.params, "p"),
+                  lv = vec(loads, g.loads, "loads");
+             std::vector<double> F(g.coords);
+             g.forcing(qv.data(), uv.data(), pv.data(), lv.data(), F.data());
+             return to_array(F, {g.coords});
+           },
+           py::arg("q"), py::arg("u"), py::arg("p"), py::arg("loads"))
+      .def("forcing_velocity",
+           [](const GeneratedModel& g, const Array& q, const Array& u, const Array& p) {
+             auto qv = vec(q, g.coords, "q"), uv = vec(u, g.coords, "u"), pv = vec(p, g.params, "p");
+             std::vector<double> F(g.coords);
+             g.forcing_velocity(qv.data(), uv.data(), pv.data(), F.data());
+             return to_array(F, {g.coords});
+           },
+           py::arg("q"), py::arg("u"), py::arg("p"))
+      .def("positions",
+           [](const GeneratedModel& g, const Array& q, const Array& p) {
+             auto qv = vec(q, g.coords, "q"), pv = vec(p, g.params, "p");
+             std::vector<double> out(2 * g.points);
+             g.positions(qv.data(), pv.data(), out.data());
+             return to_array(out, {g.points, 2});
+           },
+           py::arg("q"), py::arg("p"))
+      .def("velocities",
+           [](const GeneratedModel& g, const Array& q, const Array& u, const Array& p) {
+             auto qv = vec(q, g.coords, "q"), uv = vec(u, g.coords, "u"), pv = vec(p, g.params, "p");
+             std::vector<double> out(2 * g.points);
+             g.velocities(qv.data(), uv.data(), pv.data(), out.data());
+             return to_array(out, {g.points, 2});
+           },
+           py::arg("q"), py::arg("u"), py::arg("p"));
+  m.def("generated_model", &generated_model, py::return_value_policy::reference, py::arg("links"));
+
+  py::class_<RobotParams>(m, "RobotParams")
+      .def(py::init<>())
+      .def_readwrite("mass", &RobotParams::mass)
+      .def_readwrite("length", &RobotParams::length)
+      .def_readwrite("inertia", &RobotParams::inertia)
+      .def_readwrite("area", &RobotParams::area)
+      .def_readwrite("mass_centre", &RobotParams::mass_centre)
+      .def_readwrite("hydro_centre", &RobotParams::hydro_centre);
+
+  py::class_<HydroParams>(m, "HydroParams")
+      .def(py::init<>())
+      .def_readwrite("rho", &HydroParams::rho)
+      .def_readwrite("head_axial_area", &HydroParams::head_axial_area)
+      .def_readwrite("C_D1", &HydroParams::C_D1)
+      .def_readwrite("C_N", &HydroParams::C_N)
+      .def_readwrite("AR", &HydroParams::AR)
+      .def_readwrite("e", &HydroParams::e)
+      .def_readwrite("C_Dx", &HydroParams::C_Dx)
+      .def_readwrite("alpha_stall", &HydroParams::alpha_stall)
+      .def_property(
+          "plate_model",
+          [](const HydroParams& h) { return std::string(h.plate_model == PlateModel::Sin ? "sin" : "paper"); },
+          [](HydroParams& h, const std::string& s) {
+            if (s == "paper") h.plate_model = PlateModel::Paper;
+            else if (s == "sin") h.plate_model = PlateModel::Sin;
+            else throw std::invalid_argument("hydro.plate_model must be 'paper' or 'sin', got '" + s + "'");
+          })
+      .def_readwrite("g", &HydroParams::g)
+      .def_readwrite("d", &HydroParams::d)
+      .def_readwrite("head_drag", &HydroParams::head_drag)
+      .def_readwrite("tail_drag", &HydroParams::tail_drag)
+      .def_readwrite("fluke_force", &HydroParams::fluke_force)
+      .def_readwrite("buoyancy", &HydroParams::buoyancy);
+  m.def("paper_robot_params", &paper_robot_params);
+  m.def("paper_hydro_params", &paper_hydro_params);
+
+  py::class_<Robot>(m, "Robot")
+      .def(py::init<RobotParams, HydroParams>(), py::arg("robot"), py::arg("hydro"))
+      .def_property_readonly("links", &Robot::links)
+      .def_property_readonly("p", &Robot::p)
+      .def_property_readonly("total_mass", &Robot::total_mass)
+      .def_property_readonly("total_length", &Robot::total_length)
+      .def_property_readonly("lift_slope", &Robot::lift_slope)
+      .def_property_readonly("robot", &Robot::robot)
+      .def_property_readonly("hydro", &Robot::hydro)
+      .def_property_readonly("model", &Robot::model, py::return_value_policy::reference_internal);
+
+  py::class_<FourierGait>(m, "FourierGait")
+      .def(py::init([](double omega, int harmonics, const Array& coeffs) {
+             return FourierGait(omega, harmonics, std::vector<double>(coeffs.data(), coeffs.data() + coeffs.size()));
+           }),
+           py::arg("omega"), py::arg("harmonics"), py::arg("coeffs"))
+      .def_static("sinusoids", &FourierGait::sinusoids, py::arg("omega"), py::arg("amplitude"), py::arg("phase"))
+      .def_property_readonly("omega", &FourierGait::omega)
+      .def_property_readonly("harmonics", &FourierGait::harmonics)
+      .def_property_readonly("joints", &FourierGait::joints)
+      .def_property_readonly("period", &FourierGait::period)
+      .def_property_readonly("coeffs",
+                             [](const FourierGait& g) {
+                               return to_array(g.coeffs(), {g.joints(), 2 * g.harmonics() + 1});
+                             })
+      .def("eval",
+           [](const FourierGait& g, double t) {
+             std::vector<double> a(g.joints()), b(g.joints()), c(g.joints());
+             g.eval(t, a.data(), b.data(), c.data());
+             return py::make_tuple(to_array(a, {g.joints()}), to_array(b, {g.joints()}), to_array(c, {g.joints()}));
+           },
+           py::arg("t"))
+      .def("with_fluke", &FourierGait::with_fluke, py::arg("k_amp"), py::arg("psi"));
+
+  py::class_<Dynamics>(m, "Dynamics")
+      .def(py::init<const Robot&>(), py::arg("robot"), py::keep_alive<1, 2>())
+      .def("prescribed",
+           [](Dynamics& d, double t, const Array& y, const FourierGait& gait, const std::string& regime) {
+             if (gait.joints() != d.links() - 1)
+               throw std::invalid_argument("gait has " + std::to_string(gait.joints()) + " joints, robot needs " +
+                                           std::to_string(d.links() - 1));
+             auto yv = vec(y, 6, "y");
+             std::vector<double> ydot(6);
+             d.prescribed(t, yv.data(), gait, regime_of(regime), ydot.data());
+             return evaluation(d, ydot);
+           },
+           py::arg("t"), py::arg("y"), py::arg("gait"), py::arg("regime") = "auto")
+      .def("torque_driven",
+           [](Dynamics& d, const Array& y, const Array& tau, const std::string& regime) {
+             const std::size_t nu = d.speeds();
+             auto yv = vec(y, 2 * nu, "y"), tv = vec(tau, d.links() - 1, "tau");
+             std::vector<double> ydot(2 * nu);
+             d.torque_driven(yv.data(), tv.data(), regime_of(regime), ydot.data());
+             return evaluation(d, ydot);
+           },
+           py::arg("y"), py::arg("tau"), py::arg("regime") = "auto");
+
+  m.def(
+      "simulate",
+      [](const Robot& robot, const FourierGait& gait, double periods, int samples_per_period,
+         std::vector<double> sample_times, double t0, std::vector<double> y0, const std::string& integrator,
+         double rtol, double atol, bool adams, long max_steps, int rk4_steps_per_period, bool locate_stall,
+         bool record, py::object torque_times, py::object torque_values) {
+        SimOptions o;
+        o.periods = periods;
+        o.samples_per_period = samples_per_period;
+        o.sample_times = std::move(sample_times);
+        o.t0 = t0;
+        o.y0 = std::move(y0);
+        if (integrator == "cvode") o.integrator = Integrator::Cvode;
+        else if (integrator == "rk4") o.integrator = Integrator::Rk4;
+        else throw std::invalid_argument("integrator must be 'cvode' or 'rk4', got '" + integrator + "'");
+        o.rtol = rtol;
+        o.atol = atol;
+        o.adams = adams;
+        o.max_steps_per_output = max_steps;
+        o.rk4_steps_per_period = rk4_steps_per_period;
+        o.locate_stall = locate_stall;
+        o.record = record;
+        TorqueTable table;
+        const TorqueTable* tp = nullptr;
+        if (!torque_times.is_none()) {
+          o.mode = Mode::TorqueDriven;
+          Array tt = torque_times.cast<Array>(), tv = torque_values.cast<Array>();
+          table.times.assign(tt.data(), tt.data() + tt.size());
+          table.values.assign(tv.data(), tv.data() + tv.size());
+          table.joints = tv.ndim() == 2 ? static_cast<int>(tv.shape(1)) : 1;
+          tp = &table;
+        }
+        SimResult r;
+        {
+          py::gil_scoped_release release;
+          r = simulate(robot, gait, o, tp);
+        }
+        return result_dict(r, robot.model().points);
+      },
+      py::arg("robot"), py::arg("gait"), py::arg("periods") = 60.0, py::arg("samples_per_period") = 50,
+      py::arg("sample_times") = std::vector<double>{}, py::arg("t0") = 0.0, py::arg("y0") = std::vector<double>{},
+      py::arg("integrator") = "cvode", py::arg("rtol") = 1e-8, py::arg("atol") = 1e-10, py::arg("adams") = true,
+      py::arg("max_steps") = 200000, py::arg("rk4_steps_per_period") = 4000, py::arg("locate_stall") = true,
+      py::arg("record") = true, py::arg("torque_times") = py::none(), py::arg("torque_values") = py::none());
+}

@@ -1,0 +1,79 @@
+// Right-hand sides of the chain's equations (SPEC.md §3), on a per-run
+// workspace: a Dynamics holds scratch buffers sized once for its Robot, so an
+// evaluation allocates nothing.  Not thread-safe; use one per thread.
+#pragma once
+
+#include <vector>
+
+#include "robodolphin/gait.hpp"
+#include "robodolphin/hydro.hpp"
+#include "robodolphin/params.hpp"
+
+namespace robodolphin {
+
+class Dynamics {
+ public:
+  explicit Dynamics(const Robot& robot);
+
+  const Robot& robot() const { return robot_; }
+  int links() const { return n_; }
+  int speeds() const { return n_ + 2; }
+
+  // Prescribed-gait mode.  y = (x, y, theta_1, u_1, u_2, u_3); the joints
+  // theta_2..theta_N follow the gait.  Solves the N+2 equations for
+  // u_1', u_2', u_3' and the joint torques.  ydot has 6 entries.
+  void prescribed(double t, const double* y, const FourierGait& gait, hydro::Regime regime,
+                  double* ydot);
+
+  // Torque-driven mode.  y = (q, u), 2(N+2) entries; tau has N-1 entries.
+  void torque_driven(const double* y, const double* tau, hydro::Regime regime, double* ydot);
+
+  // Stall switching functions at the state of the last evaluation:
+  //   g[0] = U sin(alpha - alpha_stall),  g[1] = U sin(alpha + alpha_stall),
+  // smooth in the state (no atan2 branch cut).  The lift branch is the set
+  // g[0] < 0 < g[1] with a forward-moving chord; a root of g[0] near
+  // alpha = +alpha_stall or of g[1] near -alpha_stall is a stall boundary.  Two
+  // signed functions instead of |alpha| - alpha_stall, because the latter dips
+  // through zero twice inside one step as alpha sweeps across 0.
+  void switching_functions(double* g) const;
+  void stall_functions_prescribed(double t, const double* y, const FourierGait& gait, double* g);
+  void stall_functions_torque(const double* y, double* g);
+
+  // Results of the last evaluation.
+  const std::vector<double>& q() const { return q_; }
+  const std::vector<double>& u() const { return u_; }
+  const std::vector<double>& udot() const { return udot_; }
+  const std::vector<double>& tau() const { return tau_; }
+  // Loads in the generated order: per link (R_ix, R_iy, T_i), then tau_1..tau_(N-1).
+  const std::vector<double>& loads() const { return loads_; }
+  const std::vector<double>& mass_matrix() const { return M_; }
+  double alpha() const { return alpha_; }
+  // Fluke branch of the last evaluation: 0 lift, 1 plate, 2 sliding blend.
+  int branch() const { return branch_; }
+  bool stalled() const { return branch_ == 1; }
+  // Weight of the lift branch used by Regime::Blend.
+  void set_lift_weight(double w) { lift_weight_ = w; }
+  double kinetic_energy() const;   // 1/2 u^T M u
+  double joint_power() const;      // sum tau_k theta_(k+1)'
+  double load_power() const;       // sum R_i . v_Hi + T_i phi_i'
+  double drag_power() const;       // head + tail drag only (never positive)
+  // Positions of every point of the model (2 per point, GeneratedModel order).
+  void positions(std::vector<double>& pos) const;
+
+ private:
+  void set_prescribed_state(double t, const double* y, const FourierGait& gait);
+  void compute_loads(hydro::Regime regime);
+
+  const Robot& robot_;
+  const GeneratedModel& model_;
+  int n_;
+  std::vector<int> hydro_point_;  // index into the point list of H_i (O_1 for the head)
+  std::vector<double> q_, u_, udot_, tau_, loads_, M_, F_, vel_, theta_, dtheta_, ddtheta_, b_;
+  std::vector<double> drag_force_;  // per link, the drag share of R_i (for drag_power)
+  double alpha_ = 0.0;
+  int branch_ = 0;
+  double lift_weight_ = 1.0;
+  double fluke_v_par_ = 0.0, fluke_v_perp_ = 0.0;
+};
+
+}  // namespace robodolphin

@@ -1,0 +1,41 @@
+// Prescribed joint angles theta_2..theta_N as truncated Fourier series
+// (SPEC.md §5).  Coefficient layout per joint, shared with robodolphin.gait:
+//   [a0, a1, b1, ..., aH, bH],  theta(t) = a0 + sum_k a_k cos(k w t) + b_k sin(k w t).
+#pragma once
+
+#include <vector>
+
+namespace robodolphin {
+
+class FourierGait {
+ public:
+  // coeffs: joints x (2H+1), row-major.  Throws std::invalid_argument on a
+  // non-positive or non-finite omega, a size mismatch, or non-finite coefficients.
+  FourierGait(double omega, int harmonics, std::vector<double> coeffs);
+
+  int joints() const { return joints_; }
+  int harmonics() const { return harmonics_; }
+  double omega() const { return omega_; }
+  double period() const;
+  const std::vector<double>& coeffs() const { return coeffs_; }
+
+  // theta, theta_dot, theta_ddot of every joint at time t (arrays of joints()).
+  // cos/sin(k w t) by the angle-addition recurrence: one sin/cos pair per call.
+  void eval(double t, double* theta, double* theta_dot, double* theta_ddot) const noexcept;
+
+  // The last (fluke) joint replaced by k_amp * theta_N(t + psi / omega), exactly on
+  // the coefficients; the other joints unchanged.  Throws for k_amp < 0 or non-finite input.
+  FourierGait with_fluke(double k_amp, double psi) const;
+
+  // theta_j = amplitude_j sin(omega t + phase_j): one harmonic per joint.
+  static FourierGait sinusoids(double omega, const std::vector<double>& amplitude,
+                               const std::vector<double>& phase);
+
+ private:
+  double omega_;
+  int harmonics_;
+  int joints_;
+  std::vector<double> coeffs_;
+};
+
+}  // namespace robodolphin

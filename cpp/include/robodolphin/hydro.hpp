@@ -1,0 +1,110 @@
+// Quasi-steady load models of SPEC.md §4.  All in N (inertial) components, SI.
+// Each takes the velocity v (m/s) of the point where the load acts and the
+// link's forward unit axis e (normal n = z0 x e = (-e_y, e_x)).  The inputs
+// are assumed finite (the dynamics checks the state); none of these throws.
+#pragma once
+
+#include <cmath>
+
+#include "robodolphin/params.hpp"
+
+namespace robodolphin::hydro {
+
+struct Vec2 {
+  double x = 0.0, y = 0.0;
+};
+
+inline double dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
+inline Vec2 normal_of(Vec2 e) { return {-e.y, e.x}; }
+
+// Head drag at O_1 (link 1):
+//   F = -1/2 rho A_11 C_D1 |v_par| v_par e  -  1/2 rho A_1 C_N1 |v_perp| v_perp n
+// rho > 0 kg/m^3; A_11, A_1 >= 0 m^2 (frontal and normal areas); C_D1, C_N1 >= 0.
+// Quadratic in speed and always opposed to each component: its power F.v <= 0.
+inline Vec2 head_drag(double rho, double A_axial, double C_axial, double A_normal,
+                      double C_normal, Vec2 v, Vec2 e) {
+  const Vec2 n = normal_of(e);
+  const double vp = dot(v, e), vn = dot(v, n);
+  const double fa = -0.5 * rho * A_axial * C_axial * std::fabs(vp) * vp;
+  const double fn = -0.5 * rho * A_normal * C_normal * std::fabs(vn) * vn;
+  return {fa * e.x + fn * n.x, fa * e.y + fn * n.y};
+}
+
+// Flat-plate normal drag of a tail segment at H_i:
+//   F = -1/2 rho A_i C_Ni |v_perp| v_perp n_i,   C_Ni >= 0 (paper: 1.28), A_i >= 0 m^2.
+inline Vec2 plate_drag(double rho, double A, double C_N, Vec2 v, Vec2 e) {
+  const Vec2 n = normal_of(e);
+  const double vn = dot(v, n);
+  const double f = -0.5 * rho * A * C_N * std::fabs(vn) * vn;
+  return {f * n.x, f * n.y};
+}
+
+// Which branch of the fluke model to use.  Auto is the hard switch on |alpha|;
+// Lift and Plate hold one branch (the integrator freezes the branch between
+// located switching instants, SPEC §4 "Numerical hazard"); Blend is the
+// convex combination w*lift + (1-w)*plate that Filippov sliding along the
+// stall boundary needs (w chosen by the integrator).
+enum class Regime { Auto, Lift, Plate, Blend };
+
+struct FlukeLoad {
+  Vec2 force;
+  double alpha = 0.0;  // rad, atan2(v_perp, v_par), in (-pi, pi]
+  int branch = 0;      // 0 lift, 1 plate, 2 blend (sliding on the stall boundary)
+};
+
+// Angle of attack of the fluke: the angle between its velocity and its chord.
+inline double angle_of_attack(Vec2 v, Vec2 e) { return std::atan2(dot(v, normal_of(e)), dot(v, e)); }
+
+// Lifting-line branch at H_N, U = |v| > 0, q = 1/2 rho U^2, A = A_N (m^2):
+//   C_L = a alpha, a = 2 pi / (1 + 2/AR) (1/rad),
+//   lift = q A C_L (v_y, -v_x)/U  (rot(-90 deg) of v-hat: forward thrust for either sign of alpha),
+//   drag = -q A (C_L^2/(pi e AR) + C_Dx) v/U.
+inline Vec2 lift_force(const HydroParams& h, double lift_slope, double A, Vec2 v, double alpha) {
+  const double U2 = dot(v, v);
+  if (U2 == 0.0) return {};
+  const double U = std::sqrt(U2), qA = 0.5 * h.rho * U2 * A;
+  const double CL = lift_slope * alpha;
+  const double CD = CL * CL / (M_PI * h.e * h.AR) + h.C_Dx;
+  const double fl = qA * CL / U, fd = -qA * CD / U;
+  return {fl * v.y + fd * v.x, -fl * v.x + fd * v.y};
+}
+
+// Flat-plate branch: magnitude q A C_N4 along -sign(v_perp) n (the paper's eq. 18),
+// times |sin alpha| when plate_model == Sin (the paper's form does not vanish edge-on).
+inline Vec2 plate_force(const HydroParams& h, double A, double C_N4, Vec2 v, Vec2 e, double alpha) {
+  const Vec2 n = normal_of(e);
+  const double vn = dot(v, n);
+  double f = 0.5 * h.rho * dot(v, v) * A * C_N4;
+  if (h.plate_model == PlateModel::Sin) f *= std::fabs(std::sin(alpha));
+  const double s = vn > 0 ? -1.0 : (vn < 0 ? 1.0 : 0.0);
+  return {s * f * n.x, s * f * n.y};
+}
+
+// The fluke force in the given regime; Auto picks plate for |alpha| >= alpha_stall.
+// Zero force at U = 0.  Parameters as HydroParams (AR > 0, e in (0,1], C_Dx >= 0).
+inline FlukeLoad fluke_force(const HydroParams& h, double lift_slope, double A, double C_N4, Vec2 v,
+                             Vec2 e, Regime regime, double lift_weight = 1.0) {
+  FlukeLoad out;
+  out.alpha = angle_of_attack(v, e);
+  if (regime == Regime::Auto)
+    regime = std::fabs(out.alpha) >= h.alpha_stall ? Regime::Plate : Regime::Lift;
+  if (regime == Regime::Lift) {
+    out.force = lift_force(h, lift_slope, A, v, out.alpha);
+  } else if (regime == Regime::Plate) {
+    out.branch = 1;
+    out.force = plate_force(h, A, C_N4, v, e, out.alpha);
+  } else {
+    out.branch = 2;
+    const Vec2 fl = lift_force(h, lift_slope, A, v, out.alpha);
+    const Vec2 fp = plate_force(h, A, C_N4, v, e, out.alpha);
+    out.force = {lift_weight * fl.x + (1 - lift_weight) * fp.x, lift_weight * fl.y + (1 - lift_weight) * fp.y};
+  }
+  return out;
+}
+
+// Head buoyancy moment about z0: T_1 = -m_1 g d sin(phi_1) (N m); restoring for d > 0.
+inline double buoyancy_moment(double m1, double g, double d, double phi1) {
+  return -m1 * g * d * std::sin(phi1);
+}
+
+}  // namespace robodolphin::hydro

@@ -1,0 +1,80 @@
+// Time integration of the chain: SUNDIALS CVODE with the stall switch located
+// by root finding (the fluke branch is frozen between located crossings, and
+// CVODE is re-initialized at each), and a fixed-step RK4 of the hard switch
+// as the reference.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "robodolphin/dynamics.hpp"
+
+namespace robodolphin {
+
+class SimulationError : public std::runtime_error {
+ public:
+  SimulationError(const std::string& what, double t_reached)
+      : std::runtime_error(what), t_reached(t_reached) {}
+  double t_reached;
+};
+
+enum class Integrator { Cvode, Rk4 };
+enum class Mode { Prescribed, TorqueDriven };
+
+// Joint torques as a table for the torque-driven mode: linear interpolation
+// between knots, held constant outside.  values: times.size() x (N-1).
+struct TorqueTable {
+  std::vector<double> times;
+  std::vector<double> values;
+  int joints = 0;
+  void eval(double t, double* tau) const;
+  void validate(int expected_joints) const;
+};
+
+struct SimOptions {
+  Mode mode = Mode::Prescribed;
+  double periods = 60.0;            // duration in gait periods, > 0
+  int samples_per_period = 50;      // used when sample_times is empty
+  std::vector<double> sample_times; // explicit output times (increasing, >= t0)
+  double t0 = 0.0;
+  // Initial state; empty means "at rest" (SPEC §6): x = y = theta_1 = 0,
+  // u_1 = u_2 = u_3 = 0 and the joints at the gait's theta(0), theta'(0).
+  // Prescribed: (x, y, theta_1, u_1, u_2, u_3); torque-driven: (q, u).
+  std::vector<double> y0;
+  Integrator integrator = Integrator::Cvode;
+  double rtol = 1e-8, atol = 1e-10;
+  bool adams = true;                // false: BDF with Newton and a dense solver
+  long max_steps_per_output = 200000;
+  int rk4_steps_per_period = 4000;  // a multiple of samples_per_period
+  bool locate_stall = true;         // CVODE root finding on |alpha| - alpha_stall
+  bool record = true;               // false: keep only the summary (sweeps)
+};
+
+struct SimResult {
+  int links = 0, samples = 0;
+  std::vector<double> t;                         // S
+  std::vector<double> q, u, udot;                // S x (N+2)
+  std::vector<double> tau;                       // S x (N-1)
+  std::vector<double> positions;                 // S x points x 2
+  std::vector<double> link_force;                // S x N x 2 (R_i at H_i)
+  std::vector<double> link_moment;               // S x N (T_i)
+  std::vector<double> alpha;                     // S
+  std::vector<int> stalled;                      // S: fluke branch 0 lift, 1 plate, 2 sliding
+  std::vector<double> power, kinetic_energy, load_power, drag_power;  // S
+  // Summary.
+  double period = 0.0, duration = 0.0;
+  double mean_speed = 0.0;                       // (x(T_end) - x(t0)) / duration
+  std::vector<double> period_mean_speed;         // per whole period
+  std::vector<double> torque_amplitude;          // half peak-to-peak over the last period
+  double mean_power = 0.0;                       // over the last period, W
+  double settle_time = 0.0;                      // see simulate.cpp
+  std::vector<double> y_end;                     // final integrator state
+  long rhs_evals = 0, steps = 0, stall_switches = 0;
+  double wall_time = 0.0;
+};
+
+SimResult simulate(const Robot& robot, const FourierGait& gait, const SimOptions& options,
+                   const TorqueTable* torques = nullptr);
+
+}  // namespace robodolphin

@@ -1,0 +1,227 @@
+#include "robodolphin/dynamics.hpp"
+
+#include <cmath>
+
+#include <Eigen/Dense>
+
+namespace robodolphin {
+
+using hydro::Vec2;
+
+Dynamics::Dynamics(const Robot& robot) : robot_(robot), model_(robot.model()), n_(robot.links()) {
+  const int nu = n_ + 2;
+  hydro_point_.resize(n_);
+  hydro_point_[0] = model_.point_index("O1");
+  for (int i = 1; i < n_; ++i) hydro_point_[i] = model_.point_index("H" + std::to_string(i + 1));
+  q_.assign(nu, 0.0);
+  u_.assign(nu, 0.0);
+  udot_.assign(nu, 0.0);
+  tau_.assign(n_ - 1, 0.0);
+  loads_.assign(model_.loads, 0.0);
+  M_.assign(nu * nu, 0.0);
+  F_.assign(nu, 0.0);
+  vel_.assign(2 * model_.points, 0.0);
+  theta_.assign(n_ - 1, 0.0);
+  dtheta_.assign(n_ - 1, 0.0);
+  ddtheta_.assign(n_ - 1, 0.0);
+  b_.assign(nu, 0.0);
+  drag_force_.assign(2 * n_, 0.0);
+}
+
+void Dynamics::set_prescribed_state(double t, const double* y, const FourierGait& gait) {
+  gait.eval(t, theta_.data(), dtheta_.data(), ddtheta_.data());
+  q_[0] = y[0];
+  q_[1] = y[1];
+  q_[2] = y[2];
+  u_[0] = y[3];
+  u_[1] = y[4];
+  u_[2] = y[5];
+  double rate = y[5], acc = 0.0;
+  b_[0] = b_[1] = b_[2] = 0.0;
+  for (int k = 0; k < n_ - 1; ++k) {
+    q_[3 + k] = theta_[k];
+    rate += dtheta_[k];
+    acc += ddtheta_[k];
+    u_[3 + k] = rate;  // phi_(k+2)' = theta_1' + ... + theta_(k+2)'
+    b_[3 + k] = acc;   // phi_(k+2)'' - theta_1''
+  }
+}
+
+void Dynamics::compute_loads(hydro::Regime regime) {
+  const HydroParams& h = robot_.hydro();
+  const RobotParams& r = robot_.robot();
+  model_.velocities(q_.data(), u_.data(), robot_.p().data(), vel_.data());
+  std::fill(loads_.begin(), loads_.end(), 0.0);
+  std::fill(drag_force_.begin(), drag_force_.end(), 0.0);
+  double phi = 0.0;
+  alpha_ = 0.0;
+  branch_ = 0;
+  for (int i = 0; i < n_; ++i) {
+    phi += q_[2 + i];
+    const Vec2 e{std::cos(phi), std::sin(phi)};
+    const Vec2 v{vel_[2 * hydro_point_[i]], vel_[2 * hydro_point_[i] + 1]};
+    Vec2 f;
+    if (i == 0) {
+      if (h.head_drag) f = hydro::head_drag(h.rho, h.head_axial_area, h.C_D1, r.area[0], h.C_N[0], v, e);
+      drag_force_[0] = f.x;
+      drag_force_[1] = f.y;
+      if (h.buoyancy) loads_[2] = hydro::buoyancy_moment(r.mass[0], h.g, h.d, phi);
+    } else if (i < n_ - 1) {
+      if (h.tail_drag) f = hydro::plate_drag(h.rho, r.area[i], h.C_N[i], v, e);
+      drag_force_[2 * i] = f.x;
+      drag_force_[2 * i + 1] = f.y;
+    } else {
+      const auto fl =
+          hydro::fluke_force(h, robot_.lift_slope(), r.area[i], h.C_N[i], v, e, regime, lift_weight_);
+      alpha_ = fl.alpha;
+      branch_ = fl.branch;
+      fluke_v_par_ = hydro::dot(v, e);
+      fluke_v_perp_ = hydro::dot(v, hydro::normal_of(e));
+      if (h.fluke_force) f = fl.force;
+    }
+    loads_[3 * i] = f.x;
+    loads_[3 * i + 1] = f.y;
+  }
+}
+
+void Dynamics::prescribed(double t, const double* y, const FourierGait& gait, hydro::Regime regime,
+                          double* ydot) {
+  set_prescribed_state(t, y, gait);
+  compute_loads(regime);
+  const double* p = robot_.p().data();
+  const int nu = n_ + 2;
+  model_.mass_matrix(q_.data(), p, M_.data());
+  model_.forcing(q_.data(), u_.data(), p, loads_.data(), F_.data());
+  // u' = S a + b with a = (u1', u2', u3') and S = [e1, e2, sum of angular rows].
+  // S^T B = 0 for the joint-torque map B, so S^T M S a = S^T (F - M b) is free
+  // of the unknown torques: a 3x3 SPD solve instead of an (N+2)-square one.
+  Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> M(M_.data(), nu, nu);
+  Eigen::Matrix3d A;
+  Eigen::Vector3d rhs;
+  // (M S)_{r,2} is the sum of row r over the angular columns; S^T takes rows 0, 1
+  // and the sum of the angular rows.
+  double ms0 = 0.0, ms1 = 0.0, ang_ms = 0.0, ang_m0 = 0.0, ang_m1 = 0.0, ang_r = 0.0, mb0 = 0.0,
+         mb1 = 0.0;
+  for (int c = 2; c < nu; ++c) {
+    ms0 += M(0, c);
+    ms1 += M(1, c);
+    mb0 += M(0, c) * b_[c];
+    mb1 += M(1, c) * b_[c];
+  }
+  for (int r = 2; r < nu; ++r) {
+    double mb = 0.0;
+    for (int c = 2; c < nu; ++c) {
+      ang_ms += M(r, c);
+      mb += M(r, c) * b_[c];
+    }
+    ang_m0 += M(r, 0);
+    ang_m1 += M(r, 1);
+    ang_r += F_[r] - mb;
+  }
+  A << M(0, 0), M(0, 1), ms0, M(1, 0), M(1, 1), ms1, ang_m0, ang_m1, ang_ms;
+  rhs << F_[0] - mb0, F_[1] - mb1, ang_r;
+  const Eigen::Vector3d a = A.ldlt().solve(rhs);
+  udot_[0] = a[0];
+  udot_[1] = a[1];
+  for (int c = 2; c < nu; ++c) udot_[c] = a[2] + b_[c];
+  // Angular row of link i: (M u' - F)_i = tau_(i-1) - tau_i  (tau_0 = tau_N = 0).
+  double prev = 0.0;
+  for (int i = 0; i < n_ - 1; ++i) {
+    double res = -F_[2 + i];
+    for (int c = 0; c < nu; ++c) res += M(2 + i, c) * udot_[c];
+    tau_[i] = prev - res;
+    prev = tau_[i];
+    loads_[3 * n_ + i] = tau_[i];
+  }
+  ydot[0] = u_[0];
+  ydot[1] = u_[1];
+  ydot[2] = u_[2];
+  ydot[3] = udot_[0];
+  ydot[4] = udot_[1];
+  ydot[5] = udot_[2];
+}
+
+void Dynamics::torque_driven(const double* y, const double* tau, hydro::Regime regime, double* ydot) {
+  const int nu = n_ + 2;
+  for (int i = 0; i < nu; ++i) {
+    q_[i] = y[i];
+    u_[i] = y[nu + i];
+  }
+  compute_loads(regime);
+  for (int k = 0; k < n_ - 1; ++k) {
+    tau_[k] = tau[k];
+    loads_[3 * n_ + k] = tau[k];
+  }
+  const double* p = robot_.p().data();
+  model_.mass_matrix(q_.data(), p, M_.data());
+  model_.forcing(q_.data(), u_.data(), p, loads_.data(), F_.data());
+  Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> M(M_.data(), nu, nu);
+  Eigen::Map<const Eigen::VectorXd> F(F_.data(), nu);
+  Eigen::Map<Eigen::VectorXd>(udot_.data(), nu) = M.llt().solve(F);
+  ydot[0] = u_[0];
+  ydot[1] = u_[1];
+  ydot[2] = u_[2];
+  for (int i = 3; i < nu; ++i) ydot[i] = u_[i] - u_[i - 1];  // theta_i' = phi_i' - phi_(i-1)'
+  for (int i = 0; i < nu; ++i) ydot[nu + i] = udot_[i];
+}
+
+void Dynamics::switching_functions(double* g) const {
+  const double ca = std::cos(robot_.hydro().alpha_stall), sa = std::sin(robot_.hydro().alpha_stall);
+  g[0] = fluke_v_perp_ * ca - fluke_v_par_ * sa;
+  g[1] = fluke_v_perp_ * ca + fluke_v_par_ * sa;
+}
+
+void Dynamics::stall_functions_prescribed(double t, const double* y, const FourierGait& gait, double* g) {
+  set_prescribed_state(t, y, gait);
+  compute_loads(hydro::Regime::Auto);
+  switching_functions(g);
+}
+
+void Dynamics::stall_functions_torque(const double* y, double* g) {
+  const int nu = n_ + 2;
+  for (int i = 0; i < nu; ++i) {
+    q_[i] = y[i];
+    u_[i] = y[nu + i];
+  }
+  compute_loads(hydro::Regime::Auto);
+  switching_functions(g);
+}
+
+double Dynamics::kinetic_energy() const {
+  const int nu = n_ + 2;
+  double ke = 0.0;
+  for (int r = 0; r < nu; ++r)
+    for (int c = 0; c < nu; ++c) ke += u_[r] * M_[r * nu + c] * u_[c];
+  return 0.5 * ke;
+}
+
+double Dynamics::joint_power() const {
+  double pw = 0.0;
+  for (int k = 0; k < n_ - 1; ++k) pw += tau_[k] * (u_[3 + k] - u_[2 + k]);
+  return pw;
+}
+
+double Dynamics::load_power() const {
+  double pw = 0.0;
+  for (int i = 0; i < n_; ++i) {
+    const int k = hydro_point_[i];
+    pw += loads_[3 * i] * vel_[2 * k] + loads_[3 * i + 1] * vel_[2 * k + 1] + loads_[3 * i + 2] * u_[2 + i];
+  }
+  return pw;
+}
+
+double Dynamics::drag_power() const {
+  double pw = 0.0;
+  for (int i = 0; i < n_; ++i) {
+    const int k = hydro_point_[i];
+    pw += drag_force_[2 * i] * vel_[2 * k] + drag_force_[2 * i + 1] * vel_[2 * k + 1];
+  }
+  return pw;
+}
+
+void Dynamics::positions(std::vector<double>& pos) const {
+  pos.resize(2 * model_.points);
+  model_.positions(q_.data(), robot_.p().data(), pos.data());
+}
+
+}  // namespace robodolphin

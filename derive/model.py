@@ -1,0 +1,213 @@
+"""Symbolic model of the planar N-link dolphin chain (SPEC.md §1-§2).
+
+The robot is data: the number of links and, per link, symbols for mass, length,
+z-inertia, mass-centre fraction c_i and hydrodynamic-centre fraction h_i.
+Loads are symbols too (a planar force at each hydrodynamic centre, a moment on
+each link, a torque at each joint), so the emitted forcing is linear in them
+and hand-written hydrodynamics plugs in without regeneration.
+
+Coordinates and speeds are the paper's: q = (x, y, theta_1..theta_N) with
+relative joint angles, u = (xdot, ydot, phidot_1..phidot_N) with absolute
+angular rates.  Each link frame is oriented from N directly by the absolute
+angle phi_i = theta_1 + ... + theta_i; chaining relative rotations instead
+makes SymPy expand sin/cos of sums into products, which costs both derivation
+time and emitted operations.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+
+import sympy as sp
+from sympy.physics import mechanics as me
+
+MIN_LINKS = 2
+MAX_LINKS = 12
+
+
+@dataclasses.dataclass(frozen=True)
+class LinkSymbols:
+    m: sp.Symbol  # mass, kg
+    L: sp.Symbol  # length, m
+    I: sp.Symbol  # z-inertia about the mass centre, kg m^2
+    c: sp.Symbol  # mass-centre fraction (links >= 2)
+    h: sp.Symbol  # hydrodynamic-centre fraction (links >= 2)
+
+
+@dataclasses.dataclass
+class DolphinModel:
+    """Everything the emitter and the tests need about one derived chain."""
+
+    n_links: int
+    q: list  # dynamicsymbols
+    u: list
+    links: list  # LinkSymbols
+    params: list  # flat parameter vector order (Symbols)
+    loads: list  # flat load vector order (Symbols)
+    load_names: list
+    mass_matrix: sp.Matrix  # M(q), (N+2)x(N+2)
+    forcing: sp.Matrix  # F(q, u, loads)
+    points: dict  # name -> (position 2-vector, velocity 2-vector) in N
+    kinetic_energy: sp.Expr  # from the bodies, for independent checks
+    trig: dict  # sin/cos(phi_i) -> plain symbol, used by the emitter
+    phi: list  # phi_i as expressions of q
+
+    def forcing_split(self):
+        """F = F_v(q, u) + B(q) @ loads, with B = dF/dloads (F is linear in loads)."""
+        zero = {s: 0 for s in self.loads}
+        f_v = self.forcing.xreplace(zero)
+        b = self.forcing.jacobian(sp.Matrix(self.loads))
+        return f_v, b
+
+
+def param_names(n_links: int) -> list[str]:
+    """Flat parameter order shared by the emitted C++ and the core: per link
+    [m, L, I, c, h].  The head's c and h are placeholders (G_1 = H_1 = O_1)."""
+    names = []
+    for i in range(1, n_links + 1):
+        names += [f"m{i}", f"L{i}", f"I{i}", f"c{i}", f"h{i}"]
+    return names
+
+
+def load_names(n_links: int) -> list[str]:
+    names = []
+    for i in range(1, n_links + 1):
+        names += [f"R{i}x", f"R{i}y", f"T{i}"]
+    names += [f"tau{k}" for k in range(1, n_links)]
+    return names
+
+
+def model_definition(n_links: int) -> str:
+    """Canonical text of what the derivation depends on; its hash goes into
+    the manifest so a stale generated/ directory can be detected."""
+    return (
+        "robodolphin planar chain v1\n"
+        f"links={n_links}\n"
+        "q=x,y,theta_1..theta_N (relative); u=xdot,ydot,phidot_1..phidot_N (absolute)\n"
+        "O1=head mass centre; nose=O1+L1/2 e1; J1=O1-L1/2 e1; Jk=J(k-1)-Lk ek\n"
+        "Gi=J(i-1)-ci Li ei; Hi=J(i-1)-hi Li ei (i>=2); G1=H1=O1\n"
+        f"params={','.join(param_names(n_links))}\n"
+        f"loads={','.join(load_names(n_links))}\n"
+        "tau_k: on link k+1 (+), on link k (-)\n"
+    )
+
+
+def definition_hash(n_links: int) -> str:
+    return hashlib.sha256(model_definition(n_links).encode()).hexdigest()
+
+
+def derive(n_links: int) -> DolphinModel:
+    if not isinstance(n_links, int) or not (MIN_LINKS <= n_links <= MAX_LINKS):
+        raise ValueError(
+            f"links must be an integer in [{MIN_LINKS}, {MAX_LINKS}], got {n_links!r}"
+        )
+    n = n_links
+    t = me.dynamicsymbols._t
+    x, y = me.dynamicsymbols("x y")
+    theta = list(me.dynamicsymbols(f"theta1:{n + 1}"))
+    q = [x, y] + theta
+    u = list(me.dynamicsymbols(f"u1:{n + 3}"))
+
+    links = [
+        LinkSymbols(*sp.symbols(f"m{i} L{i} I{i} c{i} h{i}", positive=True))
+        for i in range(1, n + 1)
+    ]
+    params = []
+    for lk in links:
+        params += [lk.m, lk.L, lk.I, lk.c, lk.h]
+
+    N = me.ReferenceFrame("N")
+    phi = [sum(theta[: i + 1]) for i in range(n)]
+    frames = []
+    for i in range(n):
+        A = me.ReferenceFrame(f"A{i + 1}")
+        A.orient_axis(N, N.z, phi[i])
+        # phidot_i = thetadot_1 + ... + thetadot_i = u_{i+3} by the kinematic equations.
+        A.set_ang_vel(N, u[i + 2] * N.z)
+        frames.append(A)
+    e = [A.x for A in frames]  # forward axis of each link
+
+    origin = me.Point("origin")
+    origin.set_vel(N, 0)
+    O1 = origin.locatenew("O1", x * N.x + y * N.y)
+    O1.set_vel(N, u[0] * N.x + u[1] * N.y)
+
+    def fixed_on(base, name, offset, frame):
+        p = base.locatenew(name, offset)
+        p.v2pt_theory(base, N, frame)
+        return p
+
+    L1 = links[0].L
+    nose = fixed_on(O1, "nose", L1 / 2 * e[0], frames[0])
+    joints = [fixed_on(O1, "J1", -L1 / 2 * e[0], frames[0])]
+    G = [O1]
+    H = [O1]
+    for i in range(1, n):
+        lk = links[i]
+        prev = joints[-1]
+        G.append(fixed_on(prev, f"G{i + 1}", -lk.c * lk.L * e[i], frames[i]))
+        H.append(fixed_on(prev, f"H{i + 1}", -lk.h * lk.L * e[i], frames[i]))
+        joints.append(fixed_on(prev, f"J{i + 1}", -lk.L * e[i], frames[i]))
+
+    bodies = []
+    for i in range(n):
+        lk = links[i]
+        inertia = (me.inertia(frames[i], 0, 0, lk.I), G[i])
+        bodies.append(me.RigidBody(f"B{i + 1}", G[i], frames[i], lk.m, inertia))
+
+    load_syms = sp.symbols(load_names(n))
+    loads = []
+    for i in range(n):
+        Rx, Ry, T = load_syms[3 * i : 3 * i + 3]
+        loads.append((H[i], Rx * N.x + Ry * N.y))
+        loads.append((frames[i], T * N.z))
+    for k in range(1, n):
+        tau = load_syms[3 * n + k - 1]
+        loads.append((frames[k], tau * N.z))
+        loads.append((frames[k - 1], -tau * N.z))
+
+    thetadot = [sp.diff(th, t) for th in theta]
+    kd = [sp.diff(x, t) - u[0], sp.diff(y, t) - u[1], thetadot[0] - u[2]]
+    kd += [thetadot[i] - (u[i + 2] - u[i + 1]) for i in range(1, n)]
+
+    kane = me.KanesMethod(N, q_ind=q, u_ind=u, kd_eqs=kd)
+    kane.kanes_equations(bodies, loads)
+    M = kane.mass_matrix
+    F = kane.forcing
+
+    def planar(vec):
+        return (vec.dot(N.x), vec.dot(N.y))
+
+    point_list = [("nose", nose), ("O1", O1)]
+    point_list += [(f"J{k + 1}", p) for k, p in enumerate(joints)]
+    point_list += [(f"G{i + 1}", G[i]) for i in range(1, n)]
+    point_list += [(f"H{i + 1}", H[i]) for i in range(1, n)]
+    points = {}
+    for name, p in point_list:
+        pos = planar(p.pos_from(origin))
+        vel = planar(p.vel(N))
+        points[name] = (pos, vel)
+
+    ke = sum(b.kinetic_energy(N) for b in bodies)
+
+    trig = {}
+    for i in range(n):
+        trig[sp.sin(phi[i])] = sp.Symbol(f"s{i + 1}")
+        trig[sp.cos(phi[i])] = sp.Symbol(f"c{i + 1}_")
+
+    return DolphinModel(
+        n_links=n,
+        q=q,
+        u=u,
+        links=links,
+        params=params,
+        loads=list(load_syms),
+        load_names=load_names(n),
+        mass_matrix=M,
+        forcing=F,
+        points=points,
+        kinetic_energy=ke,
+        trig=trig,
+        phi=phi,
+    )
