@@ -41,7 +41,8 @@ hydro::Regime regime_of(const std::string& s) {
   if (s == "auto") return hydro::Regime::Auto;
   if (s == "lift") return hydro::Regime::Lift;
   if (s == "plate") return hydro::Regime::Plate;
-  throw std::invalid_argument("regime must be 'auto', 'lift' or 'plate', got '" + s + "'");
+  if (s == "blend") return hydro::Regime::Blend;
+  throw std::invalid_argument("regime must be 'auto', 'lift', 'plate' or 'blend', got '" + s + "'");
 }
 
 std::vector<std::string> names(const char* const* p, int n) { return {p, p + n}; }
@@ -226,19 +227,55 @@ PYBIND11_MODULE(_core, m) {
            py::arg("t"))
       .def("with_fluke", &FourierGait::with_fluke, py::arg("k_amp"), py::arg("psi"));
 
+  // The load models on their own, for hand checks: v and e are 2-vectors in N.
+  auto v2 = [](const Array& a, const char* name) {
+    auto x = vec(a, 2, name);
+    return hydro::Vec2{x[0], x[1]};
+  };
+  auto tup = [](hydro::Vec2 f) { return py::make_tuple(f.x, f.y); };
+  m.def("head_drag",
+        [=](const Robot& r, const Array& v, const Array& e) {
+          const auto& h = r.hydro();
+          return tup(hydro::head_drag(h.rho, h.head_axial_area, h.C_D1, r.robot().area[0], h.C_N[0], v2(v, "v"),
+                                      v2(e, "e")));
+        },
+        py::arg("robot"), py::arg("v"), py::arg("e"));
+  m.def("plate_drag",
+        [=](const Robot& r, int link, const Array& v, const Array& e) {
+          if (link < 2 || link > r.links() - 1)
+            throw std::invalid_argument("plate_drag: link must be a tail segment in [2, N-1]");
+          const auto& h = r.hydro();
+          return tup(hydro::plate_drag(h.rho, r.robot().area[link - 1], h.C_N[link - 1], v2(v, "v"), v2(e, "e")));
+        },
+        py::arg("robot"), py::arg("link"), py::arg("v"), py::arg("e"));
+  m.def("fluke_force",
+        [=](const Robot& r, const Array& v, const Array& e, const std::string& regime, double lift_weight) {
+          const auto& h = r.hydro();
+          const int n = r.links();
+          const auto fl = hydro::fluke_force(h, r.lift_slope(), r.robot().area[n - 1], h.C_N[n - 1], v2(v, "v"),
+                                             v2(e, "e"), regime_of(regime), lift_weight);
+          return py::make_tuple(tup(fl.force), fl.alpha, fl.branch);
+        },
+        py::arg("robot"), py::arg("v"), py::arg("e"), py::arg("regime") = "auto", py::arg("lift_weight") = 1.0);
+  m.def("buoyancy_moment", [](const Robot& r, double phi1) {
+    return hydro::buoyancy_moment(r.robot().mass[0], r.hydro().g, r.hydro().d, phi1);
+  });
+
   py::class_<Dynamics>(m, "Dynamics")
       .def(py::init<const Robot&>(), py::arg("robot"), py::keep_alive<1, 2>())
       .def("prescribed",
-           [](Dynamics& d, double t, const Array& y, const FourierGait& gait, const std::string& regime) {
+           [](Dynamics& d, double t, const Array& y, const FourierGait& gait, const std::string& regime,
+              double lift_weight) {
              if (gait.joints() != d.links() - 1)
                throw std::invalid_argument("gait has " + std::to_string(gait.joints()) + " joints, robot needs " +
                                            std::to_string(d.links() - 1));
              auto yv = vec(y, 6, "y");
              std::vector<double> ydot(6);
+             d.set_lift_weight(lift_weight);
              d.prescribed(t, yv.data(), gait, regime_of(regime), ydot.data());
              return evaluation(d, ydot);
            },
-           py::arg("t"), py::arg("y"), py::arg("gait"), py::arg("regime") = "auto")
+           py::arg("t"), py::arg("y"), py::arg("gait"), py::arg("regime") = "auto", py::arg("lift_weight") = 1.0)
       .def("torque_driven",
            [](Dynamics& d, const Array& y, const Array& tau, const std::string& regime) {
              const std::size_t nu = d.speeds();

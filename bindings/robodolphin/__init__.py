@@ -1,0 +1,35 @@
+"""robodolphin: Kane-method robotic dolphin (Shen et al. 2012, see SPEC.md).
+
+Public API::
+
+    import robodolphin as rd
+    cfg = rd.load_config()                      # paper preset (+ TOML file, overrides)
+    res = rd.simulate(cfg, periods=60)          # from rest, prescribed body-wave gait
+    res.summary["mean_speed"], res.tau, res.point("J4")
+    rd.model(4).mass_matrix(q, p)               # the generated equations
+"""
+
+from . import _core
+from .config import ConfigError, apply_overrides, default_config, load_config
+from .config import gait as config_gait
+from .config import robot as config_robot
+from .gait import FourierGait, WaveParams, fit_gait
+from .sim import SimulationError, SimulationResult, simulate
+
+__version__ = "0.1.0"
+
+
+def model(links: int = 4):
+    """The compiled generated model of a chain with `links` links."""
+    return _core.generated_model(links)
+
+
+def available_models() -> list[int]:
+    return list(_core.available_models())
+
+
+__all__ = [
+    "ConfigError", "FourierGait", "SimulationError", "SimulationResult", "WaveParams",
+    "apply_overrides", "available_models", "config_gait", "config_robot", "default_config",
+    "fit_gait", "load_config", "model", "simulate",
+]

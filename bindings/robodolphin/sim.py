@@ -1,0 +1,186 @@
+"""Python face of the simulator: run a configuration, get NumPy arrays back."""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import math
+import os
+from typing import Any, Sequence
+
+import numpy as np
+
+from . import _core
+from . import config as _config
+from . import gait as _gait
+
+SimulationError = _core.SimulationError
+
+
+@dataclasses.dataclass
+class SimulationResult:
+    """Time series at the sample times plus the run's summary.
+
+    Arrays: ``t`` (S,), ``q``/``u``/``udot`` (S, N+2), ``tau`` (S, N-1) joint
+    torques (N m), ``positions`` (S, points, 2) in the order of
+    ``point_names``, ``link_force`` (S, N, 2) force at each hydrodynamic centre,
+    ``link_moment`` (S, N), ``alpha`` (S,) fluke angle of attack (rad),
+    ``branch`` (S,) fluke branch (0 lift, 1 plate, 2 sliding on the stall
+    boundary), ``power`` (S,) joint power sum tau_k theta'_(k+1) (W),
+    ``kinetic_energy``, ``load_power``, ``drag_power``.
+    """
+
+    series: dict[str, np.ndarray]
+    summary: dict[str, Any]
+    point_names: list[str]
+    config: dict | None = None
+
+    def __getattr__(self, name):
+        try:
+            return self.series[name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+    def point(self, name: str) -> np.ndarray:
+        """Track (S, 2) of a named point: nose, O1, J1.., G2.., H2.."""
+        return self.series["positions"][:, self.point_names.index(name), :]
+
+    def save(self, out_dir: str | os.PathLike) -> dict[str, str]:
+        """series.npz (all arrays), series.csv (flat columns), summary.json, config.json."""
+        out = os.fspath(out_dir)
+        os.makedirs(out, exist_ok=True)
+        files = {
+            "npz": os.path.join(out, "series.npz"),
+            "csv": os.path.join(out, "series.csv"),
+            "summary": os.path.join(out, "summary.json"),
+        }
+        np.savez_compressed(files["npz"], **self.series, point_names=np.array(self.point_names))
+        cols, data = self.flat_columns()
+        with open(files["csv"], "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(cols)
+            w.writerows(np.column_stack(data).tolist())
+        with open(files["summary"], "w") as fh:
+            json.dump(self.summary, fh, indent=2)
+            fh.write("\n")
+        if self.config is not None:
+            files["config"] = os.path.join(out, "config.json")
+            with open(files["config"], "w") as fh:
+                json.dump(self.config, fh, indent=2)
+                fh.write("\n")
+        return files
+
+    def flat_columns(self):
+        s = self.series
+        n = s["q"].shape[1] - 2
+        cols, data = ["t"], [s["t"]]
+        qn = ["x", "y"] + [f"theta{i}" for i in range(1, n + 1)]
+        un = ["u1", "u2"] + [f"u{i + 2}" for i in range(1, n + 1)]
+        for names, key in ((qn, "q"), (un, "u"), ([f"{c}dot" for c in un], "udot")):
+            cols += names
+            data += list(s[key].T)
+        cols += [f"tau{k}" for k in range(1, n)]
+        data += list(s["tau"].T)
+        for name in ("nose", "O1", f"J{n}", f"H{n}"):
+            k = self.point_names.index(name)
+            cols += [f"{name}_x", f"{name}_y"]
+            data += [s["positions"][:, k, 0], s["positions"][:, k, 1]]
+        for key in ("alpha", "branch", "power", "kinetic_energy", "load_power", "drag_power"):
+            cols.append(key)
+            data.append(s[key])
+        return cols, data
+
+
+_SERIES = (
+    "t", "q", "u", "udot", "tau", "positions", "link_force", "link_moment", "alpha",
+    "power", "kinetic_energy", "load_power", "drag_power",
+)
+_SUMMARY = (
+    "period", "duration", "mean_speed", "period_mean_speed", "torque_amplitude", "mean_power",
+    "settle_time", "rhs_evals", "steps", "stall_switches", "wall_time",
+)
+
+
+def _check_array(name: str, value, size: int | None = None) -> list[float]:
+    a = np.asarray(value, dtype=float).ravel()
+    if size is not None and a.size != size:
+        raise ValueError(f"{name} must have {size} entries, got {a.size}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite (got NaN or inf)")
+    return a.tolist()
+
+
+def simulate(
+    cfg: dict | None = None,
+    *,
+    robot: "_core.Robot | None" = None,
+    gait: "_gait.FourierGait | _core.FourierGait | None" = None,
+    periods: float | None = None,
+    k_amp: float | None = None,
+    psi_deg: float | None = None,
+    samples_per_period: int | None = None,
+    sample_times: Sequence[float] | None = None,
+    y0: Sequence[float] | None = None,
+    t0: float = 0.0,
+    integrator: str | None = None,
+    rtol: float | None = None,
+    atol: float | None = None,
+    rk4_steps_per_period: int | None = None,
+    torques: tuple[Sequence[float], Any] | None = None,
+    locate_stall: bool = True,
+) -> SimulationResult:
+    """Simulate the robot swimming with a prescribed gait (or given joint torques).
+
+    ``cfg`` is a configuration (default: the paper preset); ``robot`` and
+    ``gait`` override what it builds.  Starts "at rest" (SPEC §6) unless
+    ``y0`` is given: (x, y, theta_1, u_1, u_2, u_3) in prescribed mode, (q, u)
+    in torque-driven mode.  ``torques=(times, values)`` switches to the
+    torque-driven mode: values (len(times), N-1) interpolated linearly; the
+    gait then only sets the initial joint state.  The GIL is released while
+    the C++ core runs.
+    """
+    cfg = _config.default_config() if cfg is None else cfg
+    sim = cfg["sim"]
+    if robot is None:
+        robot = _config.robot(cfg)
+    if gait is None:
+        gait = _config.gait(cfg, k_amp, psi_deg)
+    elif k_amp is not None or psi_deg is not None:
+        raise ValueError("k_amp/psi_deg modify the configuration's gait; pass them without gait=")
+    core_gait = _config.core_gait(gait) if isinstance(gait, _gait.FourierGait) else gait
+    if core_gait.joints != robot.links - 1:
+        raise ValueError(
+            f"gait has {core_gait.joints} joints; the {robot.links}-link robot needs {robot.links - 1}"
+        )
+    kwargs: dict[str, Any] = dict(
+        periods=float(sim["periods"] if periods is None else periods),
+        samples_per_period=int(sim["samples_per_period"] if samples_per_period is None else samples_per_period),
+        integrator=sim["integrator"] if integrator is None else integrator,
+        rtol=float(sim["rtol"] if rtol is None else rtol),
+        atol=float(sim["atol"] if atol is None else atol),
+        rk4_steps_per_period=int(sim["rk4_steps_per_period"] if rk4_steps_per_period is None else rk4_steps_per_period),
+        t0=float(t0),
+        locate_stall=bool(locate_stall),
+    )
+    if not math.isfinite(kwargs["t0"]):
+        raise ValueError("t0 must be finite")
+    if sample_times is not None:
+        kwargs["sample_times"] = _check_array("sample_times", sample_times)
+    if y0 is not None:
+        kwargs["y0"] = _check_array("y0", y0)
+    if torques is not None:
+        times, values = torques
+        tt = np.asarray(times, dtype=float)
+        tv = np.asarray(values, dtype=float)
+        if tv.ndim == 1:
+            tv = tv[:, None]
+        kwargs["torque_times"] = tt
+        kwargs["torque_values"] = tv
+    raw = _core.simulate(robot, core_gait, **kwargs)
+    series = {k: raw[k] for k in _SERIES}
+    series["branch"] = raw["stalled"]
+    summary = {k: raw[k] for k in _SUMMARY}
+    summary["links"] = robot.links
+    summary["y_end"] = raw["y_end"]
+    return SimulationResult(series, summary, list(robot.model.point_names), config=cfg)
