@@ -13,6 +13,7 @@
 #include "robodolphin/model.hpp"
 #include "robodolphin/params.hpp"
 #include "robodolphin/simulate.hpp"
+#include "robodolphin/steady.hpp"
 
 namespace py = pybind11;
 using namespace robodolphin;
@@ -41,8 +42,10 @@ hydro::Regime regime_of(const std::string& s) {
   if (s == "auto") return hydro::Regime::Auto;
   if (s == "lift") return hydro::Regime::Lift;
   if (s == "plate") return hydro::Regime::Plate;
+  if (s == "plate+") return hydro::Regime::PlatePos;
+  if (s == "plate-") return hydro::Regime::PlateNeg;
   if (s == "blend") return hydro::Regime::Blend;
-  throw std::invalid_argument("regime must be 'auto', 'lift', 'plate' or 'blend', got '" + s + "'");
+  throw std::invalid_argument("regime must be 'auto', 'lift', 'plate', 'plate+', 'plate-' or 'blend', got '" + s + "'");
 }
 
 std::vector<std::string> names(const char* const* p, int n) { return {p, p + n}; }
@@ -96,7 +99,55 @@ py::dict result_dict(const SimResult& r, int points) {
   d["rhs_evals"] = r.rhs_evals;
   d["steps"] = r.steps;
   d["stall_switches"] = r.stall_switches;
+  d["switch_times"] = r.switch_times;
+  d["switch_regimes"] = r.switch_regimes;
   d["wall_time"] = r.wall_time;
+  return d;
+}
+
+SteadyOptions steady_options(double rtol, double atol, double newton_start, double tol, int max_newton,
+                             double fd_step, int fallback_periods, int samples_per_period) {
+  if (!(rtol > 0 && rtol < 1)) throw std::invalid_argument("steady rtol must be in (0, 1)");
+  if (!(atol > 0)) throw std::invalid_argument("steady atol must be > 0");
+  if (!(newton_start > 0)) throw std::invalid_argument("newton_start must be > 0");
+  if (!(tol > 0)) throw std::invalid_argument("steady tol must be > 0");
+  if (max_newton < 0 || fallback_periods < 0) throw std::invalid_argument("iteration limits must be >= 0");
+  if (!(fd_step > 0 && fd_step < 0.1)) throw std::invalid_argument("fd_step must be in (0, 0.1)");
+  if (samples_per_period < 2) throw std::invalid_argument("samples_per_period must be >= 2");
+  SteadyOptions o;
+  o.rtol = rtol;
+  o.atol = atol;
+  o.newton_start = newton_start;
+  o.tol = tol;
+  o.max_newton = max_newton;
+  o.fd_step = fd_step;
+  o.fallback_periods = fallback_periods;
+  o.samples_per_period = samples_per_period;
+  return o;
+}
+
+const char* status_name(SteadyStatus s) {
+  switch (s) {
+    case SteadyStatus::Newton: return "newton";
+    case SteadyStatus::Integration: return "integration";
+    default: return "failed";
+  }
+}
+
+py::dict steady_dict(const SteadyResult& r) {
+  py::dict d;
+  d["status"] = status_name(r.status);
+  d["message"] = r.message;
+  d["mean_speed"] = r.mean_speed;
+  d["mean_u2"] = r.mean_u2;
+  d["z"] = r.z;
+  d["torque_amplitude"] = r.torque_amplitude;
+  d["mean_power"] = r.mean_power;
+  d["peak_alpha"] = r.peak_alpha;
+  d["residual"] = r.residual;
+  d["iterations"] = r.iterations;
+  d["periods_integrated"] = r.periods_integrated;
+  d["rhs_evals"] = r.rhs_evals;
   return d;
 }
 
@@ -253,7 +304,8 @@ PYBIND11_MODULE(_core, m) {
           const auto& h = r.hydro();
           const int n = r.links();
           const auto fl = hydro::fluke_force(h, r.lift_slope(), r.robot().area[n - 1], h.C_N[n - 1], v2(v, "v"),
-                                             v2(e, "e"), regime_of(regime), lift_weight);
+                                             v2(e, "e"), regime_of(regime),
+                                             hydro::BlendSpec{hydro::Regime::Lift, hydro::Regime::Plate, lift_weight});
           return py::make_tuple(tup(fl.force), fl.alpha, fl.branch);
         },
         py::arg("robot"), py::arg("v"), py::arg("e"), py::arg("regime") = "auto", py::arg("lift_weight") = 1.0);
@@ -271,7 +323,7 @@ PYBIND11_MODULE(_core, m) {
                                            std::to_string(d.links() - 1));
              auto yv = vec(y, 6, "y");
              std::vector<double> ydot(6);
-             d.set_lift_weight(lift_weight);
+             d.set_blend(hydro::BlendSpec{hydro::Regime::Lift, hydro::Regime::Plate, lift_weight});
              d.prescribed(t, yv.data(), gait, regime_of(regime), ydot.data());
              return evaluation(d, ydot);
            },
@@ -285,6 +337,71 @@ PYBIND11_MODULE(_core, m) {
              return evaluation(d, ydot);
            },
            py::arg("y"), py::arg("tau"), py::arg("regime") = "auto");
+
+  m.def(
+      "steady_state",
+      [](const Robot& robot, const FourierGait& gait, py::object guess, double rtol, double atol, double newton_start,
+         double tol, int max_newton, double fd_step, int fallback_periods, int samples_per_period) {
+        if (gait.joints() != robot.links() - 1) throw std::invalid_argument("gait joint count does not match the robot");
+        const SteadyOptions o = steady_options(rtol, atol, newton_start, tol, max_newton, fd_step, fallback_periods,
+                                               samples_per_period);
+        std::vector<double> g;
+        if (!guess.is_none()) g = vec(guess.cast<Array>(), 4, "guess");
+        SteadyResult r;
+        {
+          py::gil_scoped_release release;
+          r = steady_state(robot, gait, o, g.empty() ? nullptr : &g);
+        }
+        return steady_dict(r);
+      },
+      py::arg("robot"), py::arg("gait"), py::arg("guess") = py::none(), py::arg("rtol") = 1e-10,
+      py::arg("atol") = 1e-12, py::arg("newton_start") = 3e-3, py::arg("tol") = 1e-8, py::arg("max_newton") = 15,
+      py::arg("fd_step") = 1e-6, py::arg("fallback_periods") = 600, py::arg("samples_per_period") = 100);
+
+  m.def(
+      "sweep",
+      [](const Robot& robot, const FourierGait& base, const Array& k_amp, const Array& psi, bool steady,
+         bool from_rest, double from_rest_periods, double rtol, double atol, double steady_rtol, double steady_atol,
+         double steady_tol, int threads) {
+        if (base.joints() != robot.links() - 1) throw std::invalid_argument("gait joint count does not match the robot");
+        if (k_amp.size() != psi.size()) throw std::invalid_argument("k_amp and psi need the same length");
+        if (!(from_rest_periods > 0)) throw std::invalid_argument("from_rest_periods must be > 0");
+        std::vector<SweepPoint> pts(k_amp.size());
+        for (py::ssize_t i = 0; i < k_amp.size(); ++i) pts[i] = {k_amp.data()[i], psi.data()[i]};
+        SweepOptions o;
+        o.steady = steady;
+        o.from_rest = from_rest;
+        o.from_rest_periods = from_rest_periods;
+        if (!(rtol > 0 && rtol < 1) || !(atol > 0)) throw std::invalid_argument("rtol must be in (0,1), atol > 0");
+        o.sim.rtol = rtol;
+        o.sim.atol = atol;
+        o.steady_options = steady_options(steady_rtol, steady_atol, 3e-3, steady_tol, 15, 1e-6, 600, 100);
+        o.threads = threads;
+        std::vector<SweepRecord> recs;
+        {
+          py::gil_scoped_release release;
+          recs = sweep(robot, base, pts, o);
+        }
+        py::list out;
+        for (const auto& r : recs) {
+          py::dict d;
+          d["k_amp"] = r.k_amp;
+          d["psi"] = r.psi;
+          d["fluke_amplitude"] = r.fluke_amplitude;
+          d["mean_speed_from_rest"] = r.mean_speed_from_rest;
+          d["torque_amplitude_from_rest"] = r.torque_amplitude_from_rest;
+          d["settle_time"] = r.settle_time;
+          d["steady"] = steady ? py::object(steady_dict(r.steady)) : py::object(py::none());
+          d["wall_time"] = r.wall_time;
+          d["error"] = r.error;
+          out.append(d);
+        }
+        return out;
+      },
+      py::arg("robot"), py::arg("base_gait"), py::arg("k_amp"), py::arg("psi"), py::arg("steady") = true,
+      py::arg("from_rest") = true, py::arg("from_rest_periods") = 60.0, py::arg("rtol") = 1e-8,
+      py::arg("atol") = 1e-10, py::arg("steady_rtol") = 1e-10, py::arg("steady_atol") = 1e-12,
+      py::arg("steady_tol") = 1e-8, py::arg("threads") = 1);
 
   m.def(
       "simulate",

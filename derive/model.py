@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import operator
 
 import sympy as sp
 from sympy.physics import mechanics as me
@@ -98,10 +99,15 @@ def definition_hash(n_links: int) -> str:
 
 
 def derive(n_links: int) -> DolphinModel:
-    if not isinstance(n_links, int) or not (MIN_LINKS <= n_links <= MAX_LINKS):
+    try:
+        n_ok = not isinstance(n_links, bool) and operator.index(n_links) == n_links
+    except TypeError:
+        n_ok = False
+    if not n_ok or not (MIN_LINKS <= n_links <= MAX_LINKS):
         raise ValueError(
             f"links must be an integer in [{MIN_LINKS}, {MAX_LINKS}], got {n_links!r}"
         )
+    n_links = operator.index(n_links)
     n = n_links
     t = me.dynamicsymbols._t
     x, y = me.dynamicsymbols("x y")

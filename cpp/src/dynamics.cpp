@@ -72,7 +72,7 @@ void Dynamics::compute_loads(hydro::Regime regime) {
       drag_force_[2 * i + 1] = f.y;
     } else {
       const auto fl =
-          hydro::fluke_force(h, robot_.lift_slope(), r.area[i], h.C_N[i], v, e, regime, lift_weight_);
+          hydro::fluke_force(h, robot_.lift_slope(), r.area[i], h.C_N[i], v, e, regime, blend_);
       alpha_ = fl.alpha;
       branch_ = fl.branch;
       fluke_v_par_ = hydro::dot(v, e);
@@ -169,6 +169,7 @@ void Dynamics::switching_functions(double* g) const {
   const double ca = std::cos(robot_.hydro().alpha_stall), sa = std::sin(robot_.hydro().alpha_stall);
   g[0] = fluke_v_perp_ * ca - fluke_v_par_ * sa;
   g[1] = fluke_v_perp_ * ca + fluke_v_par_ * sa;
+  g[2] = fluke_v_perp_;
 }
 
 void Dynamics::stall_functions_prescribed(double t, const double* y, const FourierGait& gait, double* g) {

@@ -50,27 +50,39 @@ void TorqueTable::eval(double t, double* tau) const {
 namespace {
 
 // The ODE seen by an integrator: the state, the fluke branch frozen between
-// located switching instants, and Filippov sliding on the stall boundary.
+// located switching instants, and Filippov sliding on a switching surface.
 //
-// Why sliding: with the default robot the lift branch can drive |alpha| past
-// alpha_stall while the plate branch drives it back (the fluke force changes
-// the accelerations, hence d|alpha|/dt, discontinuously).  The hard switch
-// then chatters; its small-step limit (what the RK4 reference converges to) is
-// Filippov's solution: the fluke force is w*lift + (1-w)*plate with w such that
-// the state stays on the boundary.  w is affine-exact because u' is affine in
-// the fluke force at a fixed state.
+// The fluke force switches on three surfaces (Dynamics::switching_functions):
+// lift | plate at alpha = +-alpha_stall, and the plate's sign flip at
+// v_perp = 0 when the fluke moves edge-on backward.  A pure branch is kept
+// while CVODE integrates; a root of the branch's bounding surfaces stops the
+// step and the branch on the other side is chosen.  When both neighbouring
+// branches push the state into the surface (with the defaults the lift branch
+// drives |alpha| past alpha_stall while the plate branch drives it back, and
+// the paper's plate force pins v_perp = 0 like dry friction) the hard switch
+// chatters; its small-step limit, to which the RK4 reference converges, is
+// Filippov's solution: the force is w F_a + (1 - w) F_b with w chosen so that
+// the state stays on the surface.  w is exact because the state derivative is
+// affine in the fluke force at a fixed state.
 struct System {
+  using R = hydro::Regime;
+  struct Surface {
+    R a, b;        // branch on the side where g > 0, and where g < 0
+  };
+  // Surfaces 0..2 of Dynamics::switching_functions, with the branch on each side.
+  static constexpr Surface kSurface[3] = {{R::PlatePos, R::Lift}, {R::Lift, R::PlateNeg}, {R::PlatePos, R::PlateNeg}};
+
   Dynamics dyn;
   const FourierGait& gait;
   const SimOptions& opt;
   const TorqueTable* table;
-  hydro::Regime regime = hydro::Regime::Lift;
-  int boundary = 0;  // while sliding: 0 on alpha = +alpha_stall, 1 on alpha = -alpha_stall
-  double gdot_lift = 0.0, gdot_plate = 0.0, lift_weight = 1.0;
-  std::vector<double> tau_in, scratch, f_lift, f_plate, y_shift;
+  R regime = R::Lift;
+  int surface = 0;  // while sliding (regime == Blend)
+  double gdot_a = 0.0, gdot_b = 0.0;
+  std::vector<double> tau_in, scratch, f_a, f_b, y_shift;
   int n;
 
-  // Baumgarte-style pull back onto the boundary while sliding (1/s): keeps
+  // Baumgarte-style pull back onto the surface while sliding (1/s): keeps
   // integration error from drifting the state off g = 0.
   static constexpr double kSlideStabilization = 200.0;
   // Step of the central difference for dg/dt along a branch's flow (s).
@@ -80,14 +92,14 @@ struct System {
       : dyn(robot), gait(g), opt(o), table(tt), tau_in(robot.links() - 1, 0.0) {
     n = opt.mode == Mode::Prescribed ? 6 : 2 * dyn.speeds();
     scratch.resize(n);
-    f_lift.resize(n);
-    f_plate.resize(n);
+    f_a.resize(n);
+    f_b.resize(n);
     y_shift.resize(n);
   }
 
   int size() const { return n; }
 
-  void eval(double t, const double* y, hydro::Regime r, double* ydot) {
+  void eval(double t, const double* y, R r, double* ydot) {
     if (opt.mode == Mode::Prescribed) {
       dyn.prescribed(t, y, gait, r, ydot);
     } else {
@@ -103,97 +115,98 @@ struct System {
       dyn.stall_functions_torque(y, g);
   }
 
-  // dg_b/dt along the flow f at (t, y), central difference.
-  double gdot(double t, const double* y, const double* f, int b) {
-    double gp[2], gm[2];
+  // dg_k/dt along the flow f at (t, y), central difference.
+  double gdot(double t, const double* y, const double* f, int k) {
+    double gp[3], gm[3];
     const double h = kGdotStep;
     for (int i = 0; i < n; ++i) y_shift[i] = y[i] + h * f[i];
     stall(t + h, y_shift.data(), gp);
     for (int i = 0; i < n; ++i) y_shift[i] = y[i] - h * f[i];
     stall(t - h, y_shift.data(), gm);
-    return (gp[b] - gm[b]) / (2 * h);
+    return (gp[k] - gm[k]) / (2 * h);
   }
 
-  // Both branches' dg_b/dt at (t, y) (fills f_lift, f_plate).
-  void branch_rates(double t, const double* y, int b) {
-    eval(t, y, hydro::Regime::Lift, f_lift.data());
-    eval(t, y, hydro::Regime::Plate, f_plate.data());
-    gdot_lift = gdot(t, y, f_lift.data(), b);
-    gdot_plate = gdot(t, y, f_plate.data(), b);
+  // dg_k/dt of both branches bordering surface k (fills f_a, f_b).
+  void branch_rates(double t, const double* y, int k) {
+    eval(t, y, kSurface[k].a, f_a.data());
+    eval(t, y, kSurface[k].b, f_b.data());
+    gdot_a = gdot(t, y, f_a.data(), k);
+    gdot_b = gdot(t, y, f_b.data(), k);
   }
 
   // Returns false when the derivative is not finite.
   bool rhs(double t, const double* y, double* ydot) {
-    if (regime != hydro::Regime::Blend) {
+    if (regime != R::Blend) {
       eval(t, y, regime, ydot);
     } else {
-      branch_rates(t, y, boundary);
-      double g[2];
+      branch_rates(t, y, surface);
+      double g[3];
       stall(t, y, g);
-      const double denom = gdot_lift - gdot_plate;
-      const double w = denom != 0.0 ? (-kSlideStabilization * g[boundary] - gdot_plate) / denom : 0.5;
-      lift_weight = std::min(1.0, std::max(0.0, w));
-      dyn.set_lift_weight(lift_weight);
-      eval(t, y, hydro::Regime::Blend, ydot);
+      const double denom = gdot_a - gdot_b;
+      const double w = denom != 0.0 ? (-kSlideStabilization * g[surface] - gdot_b) / denom : 0.5;
+      dyn.set_blend({kSurface[surface].a, kSurface[surface].b, std::min(1.0, std::max(0.0, w))});
+      eval(t, y, R::Blend, ydot);
     }
     for (int i = 0; i < n; ++i)
       if (!std::isfinite(ydot[i])) return false;
     return true;
   }
 
-  // Root functions: the signed stall functions off the boundary; while sliding,
-  // the two branches' rates (sliding ends when either stops pushing toward it).
+  // Root functions: the surfaces bounding the current branch (the others are
+  // held at a constant so they cannot fire); while sliding, the two branches'
+  // rates (sliding ends when either stops pushing into the surface).
+  static constexpr int kRoots = 3;
   void roots(double t, const double* y, double* g) {
-    if (regime != hydro::Regime::Blend) {
-      stall(t, y, g);
-    } else {
-      branch_rates(t, y, boundary);
-      g[0] = gdot_lift;
-      g[1] = gdot_plate;
+    if (regime == R::Blend) {
+      branch_rates(t, y, surface);
+      g[0] = gdot_a;
+      g[1] = gdot_b;
+      g[2] = 1.0;
+      return;
     }
+    stall(t, y, g);
+    for (int k = 0; k < 3; ++k)
+      if (kSurface[k].a != regime && kSurface[k].b != regime) g[k] = 1.0;
   }
 
   // The branch the hard switch picks at (t, y).
-  hydro::Regime regime_at(double t, const double* y) {
-    double g[2];
+  R regime_at(double t, const double* y) {
+    double g[3];
     stall(t, y, g);
-    return std::fabs(dyn.alpha()) >= dyn.robot().hydro().alpha_stall ? hydro::Regime::Plate
-                                                                       : hydro::Regime::Lift;
+    if (std::fabs(dyn.alpha()) < dyn.robot().hydro().alpha_stall) return R::Lift;
+    return g[2] >= 0 ? R::PlatePos : R::PlateNeg;
   }
 
   // The branch after a located root (dir: CVODE's crossing directions).
-  hydro::Regime after_root(double t, const double* y, const int* dir) {
-    if (regime == hydro::Regime::Blend) {
-      // gdot_lift reaching 0: lift no longer pushes into the plate side; and vice versa.
-      return dir[0] != 0 ? hydro::Regime::Lift : hydro::Regime::Plate;
+  R after_root(double t, const double* y, const int* dir) {
+    if (regime == R::Blend) {
+      // gdot_a reaching 0: branch a stops pushing into the surface, the state
+      // leaves into a's side; likewise for b.
+      return dir[0] != 0 ? kSurface[surface].a : kSurface[surface].b;
     }
-    double g[2];
-    stall(t, y, g);
-    const double a = dyn.alpha(), as = dyn.robot().hydro().alpha_stall;
-    int b = -1;
-    if (dir[0] != 0 && std::fabs(a - as) < 1e-6) b = 0;
-    if (dir[1] != 0 && std::fabs(a + as) < 1e-6) b = 1;
-    if (b < 0) return regime_at(t, y);  // a root away from the boundary (alpha = alpha_stall - pi)
-    // sigma: sign of g_b on the lift side.  s_lift > 0: the lift flow moves into
-    // the lift side; s_plate > 0: the plate flow moves toward the lift side.
-    const double sigma = b == 0 ? -1.0 : 1.0;
-    branch_rates(t, y, b);
-    const double s_lift = sigma * gdot_lift, s_plate = sigma * gdot_plate;
-    if (s_lift < 0 && s_plate > 0) {
-      boundary = b;
-      return hydro::Regime::Blend;
+    int k = -1;
+    for (int j = 0; j < 3 && k < 0; ++j)
+      if (dir[j] != 0) k = j;
+    if (k < 0) return regime_at(t, y);
+    const Surface& s = kSurface[k];
+    // s_a > 0: branch a's flow moves into a's side (g > 0); s_b < 0: b's into b's.
+    branch_rates(t, y, k);
+    if (gdot_a < 0 && gdot_b > 0) {
+      surface = k;
+      return R::Blend;
     }
-    if (s_lift < 0) return hydro::Regime::Plate;
-    if (s_plate > 0) return hydro::Regime::Lift;
-    // Both flows leave the boundary: keep going the way the crossing went.
-    return (sigma * dir[b] < 0) ? hydro::Regime::Plate : hydro::Regime::Lift;
+    if (gdot_a >= 0 && gdot_b >= 0) return s.a;
+    if (gdot_a <= 0 && gdot_b <= 0) return s.b;
+    // Both flows leave the surface: keep going the way the crossing went.
+    return dir[k] > 0 ? s.a : s.b;
   }
 };
 
 struct Recorder {
   SimResult& r;
   std::vector<double> pos;
-  explicit Recorder(SimResult& res) : r(res) {}
+  double keep_from;  // without full recording, only the last period is kept (for the summary)
+  Recorder(SimResult& res, double keep) : r(res), keep_from(keep) {}
 
   void sample(System& sys, double t, const double* y) {
     sys.rhs(t, y, sys.scratch.data());
@@ -330,7 +343,9 @@ int cv_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* data) {
 int cv_root(sunrealtype t, N_Vector y, sunrealtype* g, void* data) {
   auto* d = static_cast<CvodeData*>(data);
   d->sys->roots(t, N_VGetArrayPointer(y), g);
-  return std::isfinite(g[0]) && std::isfinite(g[1]) ? 0 : -1;
+  for (int k = 0; k < System::kRoots; ++k)
+    if (!std::isfinite(g[k])) return -1;
+  return 0;
 }
 
 void cv_error_handler(int, const char* module, const char* function, char* msg, void* data) {
@@ -365,7 +380,7 @@ class Cvode {
       if (!ls_) fail("SUNLinSol_Dense returned NULL", t0);
       check(CVodeSetLinearSolver(mem_, ls_, A_), "CVodeSetLinearSolver", t0);
     }
-    if (opt.locate_stall) check(CVodeRootInit(mem_, 2, cv_root), "CVodeRootInit", t0);
+    if (opt.locate_stall) check(CVodeRootInit(mem_, System::kRoots, cv_root), "CVodeRootInit", t0);
   }
   Cvode(const Cvode&) = delete;
   Cvode& operator=(const Cvode&) = delete;
@@ -381,6 +396,7 @@ class Cvode {
   // Advance to tout; returns true when a stall root stopped the step first,
   // with the crossing directions of both switching functions in dir.
   bool advance(double tout, double& t, int* dir) {
+    std::fill(dir, dir + System::kRoots, 0);
     const int flag = CVode(mem_, tout, y_, &t, CV_NORMAL);
     if (flag == CV_ROOT_RETURN) {
       check(CVodeGetRootInfo(mem_, dir), "CVodeGetRootInfo", t);
@@ -433,17 +449,21 @@ void run_cvode(System& sys, const SimOptions& opt, const std::vector<Stop>& stop
   long nfe = 0, nst = 0;
   for (const Stop& s : stops) {
     if (s.t > t) {
-      int dir[2] = {0, 0};
+      int dir[System::kRoots] = {0, 0, 0};
       while (cv.advance(s.t, t, dir)) {
         const hydro::Regime next = sys.after_root(t, cv.y(), dir);
         if (next != sys.regime) ++res.stall_switches;
+        if (res.switch_times.size() < 100000) {
+          res.switch_times.push_back(t);
+          res.switch_regimes.push_back(next == hydro::Regime::Lift ? 0 : next == hydro::Regime::Blend ? 2 : 1);
+        }
         sys.regime = next;
         cv.counters(nfe, nst);  // ReInit resets CVODE's counters
         cv.reinit(t);
       }
     }
     const double* y = s.t > opt.t0 ? cv.y() : y0.data();
-    if (s.sample && opt.record) rec.sample(sys, s.t, y);
+    if (s.sample && (opt.record || s.t >= rec.keep_from)) rec.sample(sys, s.t, y);
     if (s.boundary) boundary_x.push_back(y[0]);
   }
   res.y_end.assign(cv.y(), cv.y() + sys.size());
@@ -470,7 +490,7 @@ void run_rk4(System& sys, const SimOptions& opt, double T, std::vector<double> y
   int last_branch = 0;
   for (long step = 0; step <= total; ++step) {
     const double t = opt.t0 + step * h;
-    if (step % every == 0 && opt.record) rec.sample(sys, t, y.data());
+    if (step % every == 0 && (opt.record || t >= rec.keep_from)) rec.sample(sys, t, y.data());
     if (step % per == 0) boundary_x.push_back(y[0]);
     if (step == total) break;
     eval(t, y.data(), k1.data());
@@ -541,7 +561,7 @@ SimResult simulate(const Robot& robot, const FourierGait& gait, const SimOptions
   res.period = gait.period();
   res.duration = opt.periods * res.period;
   System sys(robot, gait, opt, torques);
-  Recorder rec(res);
+  Recorder rec(res, opt.t0 + res.duration - res.period * (1 + 1e-9));
   std::vector<double> boundary_x;
   std::vector<double> y0 = initial_state(robot, gait, opt);
   if (opt.integrator == Integrator::Cvode)

@@ -28,12 +28,12 @@ class Dynamics {
   // Torque-driven mode.  y = (q, u), 2(N+2) entries; tau has N-1 entries.
   void torque_driven(const double* y, const double* tau, hydro::Regime regime, double* ydot);
 
-  // Stall switching functions at the state of the last evaluation:
-  //   g[0] = U sin(alpha - alpha_stall),  g[1] = U sin(alpha + alpha_stall),
-  // smooth in the state (no atan2 branch cut).  The lift branch is the set
-  // g[0] < 0 < g[1] with a forward-moving chord; a root of g[0] near
-  // alpha = +alpha_stall or of g[1] near -alpha_stall is a stall boundary.  Two
-  // signed functions instead of |alpha| - alpha_stall, because the latter dips
+  // Switching functions of the fluke force at the state of the last evaluation,
+  // smooth in the state (no atan2 branch cut):
+  //   g[0] = U sin(alpha - alpha_stall)  (lift | plate, v_perp > 0, at alpha = +alpha_stall),
+  //   g[1] = U sin(alpha + alpha_stall)  (lift | plate, v_perp < 0, at alpha = -alpha_stall),
+  //   g[2] = v_perp                       (plate sign flip, edge-on backward, alpha = pi).
+  // Signed functions instead of |alpha| - alpha_stall, because that one dips
   // through zero twice inside one step as alpha sweeps across 0.
   void switching_functions(double* g) const;
   void stall_functions_prescribed(double t, const double* y, const FourierGait& gait, double* g);
@@ -51,8 +51,8 @@ class Dynamics {
   // Fluke branch of the last evaluation: 0 lift, 1 plate, 2 sliding blend.
   int branch() const { return branch_; }
   bool stalled() const { return branch_ == 1; }
-  // Weight of the lift branch used by Regime::Blend.
-  void set_lift_weight(double w) { lift_weight_ = w; }
+  // The branches and weight used by Regime::Blend.
+  void set_blend(const hydro::BlendSpec& b) { blend_ = b; }
   double kinetic_energy() const;   // 1/2 u^T M u
   double joint_power() const;      // sum tau_k theta_(k+1)'
   double load_power() const;       // sum R_i . v_Hi + T_i phi_i'
@@ -72,7 +72,7 @@ class Dynamics {
   std::vector<double> drag_force_;  // per link, the drag share of R_i (for drag_power)
   double alpha_ = 0.0;
   int branch_ = 0;
-  double lift_weight_ = 1.0;
+  hydro::BlendSpec blend_;
   double fluke_v_par_ = 0.0, fluke_v_perp_ = 0.0;
 };
 

@@ -39,17 +39,20 @@ inline Vec2 plate_drag(double rho, double A, double C_N, Vec2 v, Vec2 e) {
   return {f * n.x, f * n.y};
 }
 
-// Which branch of the fluke model to use.  Auto is the hard switch on |alpha|;
-// Lift and Plate hold one branch (the integrator freezes the branch between
-// located switching instants, SPEC §4 "Numerical hazard"); Blend is the
-// convex combination w*lift + (1-w)*plate that Filippov sliding along the
-// stall boundary needs (w chosen by the integrator).
-enum class Regime { Auto, Lift, Plate, Blend };
+// Which branch of the fluke model to use.  Auto is the hard switch: lift for
+// |alpha| < alpha_stall, else the plate with the sign of v_perp.  The fixed
+// branches (Lift, PlatePos: the plate force for v_perp > 0, PlateNeg: for
+// v_perp < 0) are what the integrator freezes between located switching
+// instants (SPEC §4 "Numerical hazard"); Plate is the plate with the sign of
+// v_perp taken at the evaluation.  Blend is the convex combination
+// w * F(blend_a) + (1 - w) * F(blend_b) that Filippov sliding along a switching
+// surface needs (w chosen by the integrator).
+enum class Regime { Auto, Lift, Plate, PlatePos, PlateNeg, Blend };
 
 struct FlukeLoad {
   Vec2 force;
   double alpha = 0.0;  // rad, atan2(v_perp, v_par), in (-pi, pi]
-  int branch = 0;      // 0 lift, 1 plate, 2 blend (sliding on the stall boundary)
+  int branch = 0;      // 0 lift, 1 plate, 2 blend (sliding on a switching surface)
 };
 
 // Angle of attack of the fluke: the angle between its velocity and its chord.
@@ -69,35 +72,52 @@ inline Vec2 lift_force(const HydroParams& h, double lift_slope, double A, Vec2 v
   return {fl * v.y + fd * v.x, -fl * v.x + fd * v.y};
 }
 
-// Flat-plate branch: magnitude q A C_N4 along -sign(v_perp) n (the paper's eq. 18),
-// times |sin alpha| when plate_model == Sin (the paper's form does not vanish edge-on).
-inline Vec2 plate_force(const HydroParams& h, double A, double C_N4, Vec2 v, Vec2 e, double alpha) {
+// Flat-plate branch: magnitude q A C_N4 along -sign n (sign = sign(v_perp) for the
+// Plate regime, +1 for PlatePos, -1 for PlateNeg; the paper's eq. 18), times
+// |sin alpha| when plate_model == Sin (the paper's form does not vanish edge-on).
+inline Vec2 plate_force(const HydroParams& h, double A, double C_N4, Vec2 v, Vec2 e, double alpha,
+                        double sign) {
   const Vec2 n = normal_of(e);
-  const double vn = dot(v, n);
   double f = 0.5 * h.rho * dot(v, v) * A * C_N4;
   if (h.plate_model == PlateModel::Sin) f *= std::fabs(std::sin(alpha));
-  const double s = vn > 0 ? -1.0 : (vn < 0 ? 1.0 : 0.0);
-  return {s * f * n.x, s * f * n.y};
+  return {-sign * f * n.x, -sign * f * n.y};
 }
 
-// The fluke force in the given regime; Auto picks plate for |alpha| >= alpha_stall.
-// Zero force at U = 0.  Parameters as HydroParams (AR > 0, e in (0,1], C_Dx >= 0).
+inline Vec2 branch_force(const HydroParams& h, double lift_slope, double A, double C_N4, Vec2 v, Vec2 e,
+                         double alpha, Regime r) {
+  switch (r) {
+    case Regime::Lift: return lift_force(h, lift_slope, A, v, alpha);
+    case Regime::PlatePos: return plate_force(h, A, C_N4, v, e, alpha, 1.0);
+    case Regime::PlateNeg: return plate_force(h, A, C_N4, v, e, alpha, -1.0);
+    default: {
+      const double vn = dot(v, normal_of(e));
+      return plate_force(h, A, C_N4, v, e, alpha, vn > 0 ? 1.0 : (vn < 0 ? -1.0 : 0.0));
+    }
+  }
+}
+
+// A convex combination of two fixed branches, for Regime::Blend.
+struct BlendSpec {
+  Regime a = Regime::Lift, b = Regime::PlatePos;
+  double w = 1.0;  // weight of a, in [0, 1]
+};
+
+// The fluke force in the given regime.  Zero at U = 0.  Parameters as
+// HydroParams (AR > 0, e in (0,1], C_Dx >= 0); A = A_N > 0 m^2, C_N4 >= 0.
 inline FlukeLoad fluke_force(const HydroParams& h, double lift_slope, double A, double C_N4, Vec2 v,
-                             Vec2 e, Regime regime, double lift_weight = 1.0) {
+                             Vec2 e, Regime regime, const BlendSpec& blend = {}) {
   FlukeLoad out;
   out.alpha = angle_of_attack(v, e);
   if (regime == Regime::Auto)
     regime = std::fabs(out.alpha) >= h.alpha_stall ? Regime::Plate : Regime::Lift;
-  if (regime == Regime::Lift) {
-    out.force = lift_force(h, lift_slope, A, v, out.alpha);
-  } else if (regime == Regime::Plate) {
-    out.branch = 1;
-    out.force = plate_force(h, A, C_N4, v, e, out.alpha);
-  } else {
+  if (regime == Regime::Blend) {
     out.branch = 2;
-    const Vec2 fl = lift_force(h, lift_slope, A, v, out.alpha);
-    const Vec2 fp = plate_force(h, A, C_N4, v, e, out.alpha);
-    out.force = {lift_weight * fl.x + (1 - lift_weight) * fp.x, lift_weight * fl.y + (1 - lift_weight) * fp.y};
+    const Vec2 fa = branch_force(h, lift_slope, A, C_N4, v, e, out.alpha, blend.a);
+    const Vec2 fb = branch_force(h, lift_slope, A, C_N4, v, e, out.alpha, blend.b);
+    out.force = {blend.w * fa.x + (1 - blend.w) * fb.x, blend.w * fa.y + (1 - blend.w) * fb.y};
+  } else {
+    out.branch = regime == Regime::Lift ? 0 : 1;
+    out.force = branch_force(h, lift_slope, A, C_N4, v, e, out.alpha, regime);
   }
   return out;
 }

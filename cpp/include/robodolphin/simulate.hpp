@@ -48,7 +48,7 @@ struct SimOptions {
   long max_steps_per_output = 200000;
   int rk4_steps_per_period = 4000;  // a multiple of samples_per_period
   bool locate_stall = true;         // CVODE root finding on |alpha| - alpha_stall
-  bool record = true;               // false: keep only the summary (sweeps)
+  bool record = true;               // false: keep only the last period's samples (summary)
 };
 
 struct SimResult {
@@ -71,6 +71,10 @@ struct SimResult {
   double settle_time = 0.0;                      // see simulate.cpp
   std::vector<double> y_end;                     // final integrator state
   long rhs_evals = 0, steps = 0, stall_switches = 0;
+  // CVODE: each located stall event (first 100000): time and the branch after
+  // it (0 lift, 1 plate, 2 sliding).
+  std::vector<double> switch_times;
+  std::vector<int> switch_regimes;
   double wall_time = 0.0;
 };
 

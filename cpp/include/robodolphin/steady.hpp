@@ -1,0 +1,77 @@
+// Periodic steady state (the swimming limit cycle) by shooting, and sweeps of
+// the fluke modification (k_amp, psi) over many points on threads.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "robodolphin/simulate.hpp"
+
+namespace robodolphin {
+
+struct SteadyOptions {
+  double rtol = 1e-10, atol = 1e-12;  // integration of the one-period map
+  double newton_start = 3e-3;         // follow the flow until |P(z) - z| is below this
+  double tol = 1e-8;                  // max-norm of P(z) - z, z = (theta_1, u_1, u_2, u_3)
+  int max_newton = 15;
+  double fd_step = 1e-6;              // forward-difference step of the Jacobian (relative)
+  int fallback_periods = 600;         // cap on the periods of plain flow
+  int samples_per_period = 100;       // on the converged cycle (torque amplitudes, power)
+};
+
+enum class SteadyStatus { Newton = 0, Integration = 1, Failed = 2 };
+
+struct SteadyResult {
+  SteadyStatus status = SteadyStatus::Failed;
+  std::string message;
+  double mean_speed = 0.0;  // cycle average of u_1, m/s
+  double mean_u2 = 0.0;     // cycle average of u_2, m/s
+  std::vector<double> z;    // (theta_1, u_1, u_2, u_3) at the period boundary (gait phase 0)
+  std::vector<double> torque_amplitude;  // half peak-to-peak on the cycle, N m
+  double mean_power = 0.0;               // cycle mean of sum tau_k theta_(k+1)', W
+  double peak_alpha = 0.0;               // max |alpha| on the cycle, rad
+  double residual = 0.0;
+  int iterations = 0;
+  double periods_integrated = 0.0;
+  long rhs_evals = 0;
+};
+
+// guess: optional (theta_1, u_1, u_2, u_3) to start from (warm start); default: rest.
+SteadyResult steady_state(const Robot& robot, const FourierGait& gait, const SteadyOptions& options,
+                          const std::vector<double>* guess = nullptr);
+
+struct SweepPoint {
+  double k_amp = 1.0, psi = 0.0;  // psi in rad
+};
+
+struct SweepOptions {
+  bool steady = true;             // compute the limit cycle
+  bool from_rest = true;          // compute the n-period average from rest
+  double from_rest_periods = 60;
+  SimOptions sim;                 // from-rest integration settings
+  SteadyOptions steady_options;
+  int threads = 1;
+};
+
+struct SweepRecord {
+  double k_amp = 0.0, psi = 0.0;
+  double fluke_amplitude = 0.0;      // half peak-to-peak of the commanded fluke joint, rad
+  double mean_speed_from_rest = 0.0; // NaN when not computed
+  std::vector<double> torque_amplitude_from_rest;
+  double settle_time = 0.0;
+  SteadyResult steady;
+  double wall_time = 0.0;
+  std::string error;                 // non-empty when the point failed
+};
+
+// Every point independent of the others (deterministic for any thread count).
+// progress(done) is called from worker threads after each finished point.
+std::vector<SweepRecord> sweep(const Robot& robot, const FourierGait& base_gait,
+                               const std::vector<SweepPoint>& points, const SweepOptions& options,
+                               const std::function<void(int)>& progress = {});
+
+// Half peak-to-peak of the last joint's profile, on a fine grid.
+double fluke_amplitude(const FourierGait& gait, int grid = 2000);
+
+}  // namespace robodolphin

@@ -1,0 +1,218 @@
+#include "robodolphin/steady.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <thread>
+
+#include <Eigen/Dense>
+
+namespace robodolphin {
+namespace {
+
+constexpr int kZ = 4;  // theta_1, u_1, u_2, u_3: x and y are cyclic
+constexpr double kMaxStep = 0.2;
+
+struct PeriodMap {
+  const Robot& robot;
+  const FourierGait& gait;
+  SimOptions opt;
+  long rhs_evals = 0;
+  double periods = 0.0;
+
+  PeriodMap(const Robot& r, const FourierGait& g, const SteadyOptions& so) : robot(r), gait(g) {
+    opt.periods = 1.0;
+    opt.samples_per_period = 1;
+    opt.rtol = so.rtol;
+    opt.atol = so.atol;
+    opt.record = false;
+  }
+
+  SimResult run(const double* z, double n_periods, bool record, int samples) {
+    SimOptions o = opt;
+    o.periods = n_periods;
+    o.record = record;
+    o.samples_per_period = samples;
+    o.y0 = {0.0, 0.0, z[0], z[1], z[2], z[3]};
+    SimResult r = simulate(robot, gait, o);
+    rhs_evals += r.rhs_evals;
+    periods += n_periods;
+    return r;
+  }
+
+  Eigen::Vector4d map(const Eigen::Vector4d& z) {
+    const SimResult r = run(z.data(), 1.0, false, 1);
+    return Eigen::Vector4d(r.y_end[2], r.y_end[3], r.y_end[4], r.y_end[5]);
+  }
+};
+
+double max_abs(const Eigen::Vector4d& v) { return v.cwiseAbs().maxCoeff(); }
+
+}  // namespace
+
+double fluke_amplitude(const FourierGait& gait, int grid) {
+  std::vector<double> th(gait.joints()), d1(gait.joints()), d2(gait.joints());
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (int i = 0; i < grid; ++i) {
+    gait.eval(gait.period() * i / grid, th.data(), d1.data(), d2.data());
+    lo = std::min(lo, th.back());
+    hi = std::max(hi, th.back());
+  }
+  return 0.5 * (hi - lo);
+}
+
+SteadyResult steady_state(const Robot& robot, const FourierGait& gait, const SteadyOptions& so,
+                          const std::vector<double>* guess) {
+  SteadyResult out;
+  PeriodMap pm(robot, gait, so);
+  Eigen::Vector4d z = Eigen::Vector4d::Zero();
+  try {
+    if (guess) {
+      if (guess->size() != kZ) throw std::invalid_argument("steady-state guess needs (theta_1, u_1, u_2, u_3)");
+      for (int i = 0; i < kZ; ++i) z[i] = (*guess)[i];
+    }
+    // Follow the flow period by period until the one-period change is small
+    // enough for Newton (its basin here is ~0.04 in z while the slowest mode
+    // contracts by only ~0.86 per period, so the change underestimates the
+    // distance ~7x), then Newton on R(z) = P(z) - z with a forward-difference
+    // Jacobian and backtracking on |R|: the map is only piecewise smooth
+    // (stall switches, sliding).  A failed Newton resumes the flow with a
+    // stricter start threshold.
+    Eigen::Vector4d Pz = pm.map(z), R = Pz - z;
+    double res = max_abs(R), start = so.newton_start;
+    int flowed = 0, it = 0;
+    while (res > so.tol) {
+      while (res > start && flowed < so.fallback_periods) {
+        z = Pz;
+        Pz = pm.map(z);
+        R = Pz - z;
+        res = max_abs(R);
+        ++flowed;
+      }
+      if (res <= so.tol || flowed >= so.fallback_periods) break;
+      bool improved = true;
+      for (int k = 0; k < so.max_newton && res > so.tol && improved; ++k, ++it) {
+        Eigen::Matrix4d J;
+        for (int j = 0; j < kZ; ++j) {
+          Eigen::Vector4d zj = z;
+          const double h = so.fd_step * std::max(1.0, std::fabs(z[j]));
+          zj[j] += h;
+          J.col(j) = ((pm.map(zj) - zj) - R) / h;
+        }
+        Eigen::Vector4d dz = J.fullPivLu().solve(-R);
+        // Trust region: the map is only trusted near the current state.
+        const double big = max_abs(dz);
+        if (!std::isfinite(big)) break;
+        if (big > kMaxStep) dz *= kMaxStep / big;
+        improved = false;
+        double lam = 1.0;
+        for (int ls = 0; ls < 8 && !improved; ++ls, lam *= 0.5) {
+          const Eigen::Vector4d zn = z + lam * dz;
+          Eigen::Vector4d Pn;
+          try {
+            Pn = pm.map(zn);
+          } catch (const SimulationError&) {
+            continue;  // a trial state the integrator cannot follow: shorten the step
+          }
+          const double rn = max_abs(Pn - zn);
+          if (std::isfinite(rn) && rn < res) {
+            z = zn;
+            Pz = Pn;
+            R = Pn - zn;
+            res = rn;
+            improved = true;
+          }
+        }
+      }
+      if (res <= so.tol) break;
+      start /= 4;
+      if (start < so.tol) start = so.tol;
+    }
+    out.iterations = it;
+    if (res <= so.tol) {
+      out.status = it > 0 ? SteadyStatus::Newton : SteadyStatus::Integration;
+    } else {
+      out.status = SteadyStatus::Failed;
+      out.message = "no periodic steady state: residual " + std::to_string(res) + " after " +
+                    std::to_string(flowed) + " periods of flow and " + std::to_string(it) + " Newton steps";
+    }
+    out.residual = res;
+    out.z.assign(z.data(), z.data() + kZ);
+    // Cycle figures from one recorded period on the converged cycle.
+    const SimResult c = pm.run(z.data(), 1.0, true, so.samples_per_period);
+    out.mean_speed = c.mean_speed;
+    double u2 = 0.0, pk = 0.0;
+    for (int s = 0; s + 1 < c.samples; ++s) {
+      u2 += 0.5 * (c.u[s * (robot.links() + 2) + 1] + c.u[(s + 1) * (robot.links() + 2) + 1]) * (c.t[s + 1] - c.t[s]);
+      pk = std::max(pk, std::fabs(c.alpha[s]));
+    }
+    out.mean_u2 = u2 / c.duration;
+    out.peak_alpha = pk;
+    out.torque_amplitude = c.torque_amplitude;
+    out.mean_power = c.mean_power;
+  } catch (const SimulationError& e) {
+    out.status = SteadyStatus::Failed;
+    out.message = e.what();
+  }
+  out.rhs_evals = pm.rhs_evals;
+  out.periods_integrated = pm.periods;
+  return out;
+}
+
+std::vector<SweepRecord> sweep(const Robot& robot, const FourierGait& base, const std::vector<SweepPoint>& points,
+                               const SweepOptions& opt, const std::function<void(int)>& progress) {
+  for (const SweepPoint& p : points)
+    if (!std::isfinite(p.k_amp) || p.k_amp < 0 || !std::isfinite(p.psi))
+      throw std::invalid_argument("sweep points need finite k_amp >= 0 and finite psi");
+  if (opt.threads < 1 || opt.threads > 256)
+    throw std::invalid_argument("threads must be in [1, 256], got " + std::to_string(opt.threads));
+  std::vector<SweepRecord> out(points.size());
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> done{0};
+  auto work = [&]() {
+    for (;;) {
+      const std::size_t i = next.fetch_add(1);
+      if (i >= points.size()) return;
+      const auto wall0 = std::chrono::steady_clock::now();
+      SweepRecord& rec = out[i];
+      rec.k_amp = points[i].k_amp;
+      rec.psi = points[i].psi;
+      rec.mean_speed_from_rest = std::numeric_limits<double>::quiet_NaN();
+      try {
+        const FourierGait g = base.with_fluke(rec.k_amp, rec.psi);
+        rec.fluke_amplitude = fluke_amplitude(g);
+        std::vector<double> guess;
+        if (opt.from_rest) {
+          SimOptions so = opt.sim;
+          so.periods = opt.from_rest_periods;
+          so.record = false;
+          so.y0.clear();
+          const SimResult r = simulate(robot, g, so);
+          rec.mean_speed_from_rest = r.mean_speed;
+          rec.torque_amplitude_from_rest = r.torque_amplitude;
+          rec.settle_time = r.settle_time;
+          guess.assign(r.y_end.begin() + 2, r.y_end.begin() + 6);
+        }
+        if (opt.steady) {
+          rec.steady = steady_state(robot, g, opt.steady_options, guess.empty() ? nullptr : &guess);
+          if (rec.steady.status == SteadyStatus::Failed) rec.error = rec.steady.message;
+        }
+      } catch (const std::exception& e) {
+        rec.error = e.what();
+      }
+      rec.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+      const int d = ++done;
+      if (progress) progress(d);
+    }
+  };
+  const int nt = std::min<int>(opt.threads, std::max<std::size_t>(1, points.size()));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < nt; ++t) pool.emplace_back(work);
+  work();
+  for (auto& th : pool) th.join();
+  return out;
+}
+
+}  // namespace robodolphin
