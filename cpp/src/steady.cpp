@@ -13,7 +13,8 @@ namespace robodolphin {
 namespace {
 
 constexpr int kZ = 4;  // theta_1, u_1, u_2, u_3: x and y are cyclic
-constexpr double kMaxStep = 0.2;
+constexpr double kMaxStep = 0.5;
+constexpr int kBroydenSteps = 8;
 
 struct PeriodMap {
   const Robot& robot;
@@ -49,6 +50,18 @@ struct PeriodMap {
 };
 
 double max_abs(const Eigen::Vector4d& v) { return v.cwiseAbs().maxCoeff(); }
+
+// Forward-difference Jacobian of R(z) = P(z) - z, given R at z.
+Eigen::Matrix4d jacobian(PeriodMap& pm, const Eigen::Vector4d& z, const Eigen::Vector4d& R, double step) {
+  Eigen::Matrix4d J;
+  for (int j = 0; j < kZ; ++j) {
+    Eigen::Vector4d zj = z;
+    const double h = step * std::max(1.0, std::fabs(z[j]));
+    zj[j] += h;
+    J.col(j) = ((pm.map(zj) - zj) - R) / h;
+  }
+  return J;
+}
 
 }  // namespace
 
@@ -92,39 +105,60 @@ SteadyResult steady_state(const Robot& robot, const FourierGait& gait, const Ste
         ++flowed;
       }
       if (res <= so.tol || flowed >= so.fallback_periods) break;
-      bool improved = true;
-      for (int k = 0; k < so.max_newton && res > so.tol && improved; ++k, ++it) {
-        Eigen::Matrix4d J;
-        for (int j = 0; j < kZ; ++j) {
-          Eigen::Vector4d zj = z;
-          const double h = so.fd_step * std::max(1.0, std::fabs(z[j]));
-          zj[j] += h;
-          J.col(j) = ((pm.map(zj) - zj) - R) / h;
-        }
+      // Broyden's method from a forward-difference Jacobian: one map per step
+      // after the first.  Steps may raise |R| for a while (the slow mode makes
+      // the map nearly singular and a first step often overshoots, then
+      // recovers); the best state is kept, and the Jacobian is rebuilt there
+      // when two steps in a row end far above the best residual.
+      Eigen::Matrix4d J = jacobian(pm, z, R, so.fd_step);
+      Eigen::Vector4d best_z = z, best_P = Pz;
+      double best = res;
+      int bad = 0;
+      for (int k = 0; k < so.max_newton && res > so.tol; ++k, ++it) {
         Eigen::Vector4d dz = J.fullPivLu().solve(-R);
-        // Trust region: the map is only trusted near the current state.
         const double big = max_abs(dz);
         if (!std::isfinite(big)) break;
-        if (big > kMaxStep) dz *= kMaxStep / big;
-        improved = false;
-        double lam = 1.0;
-        for (int ls = 0; ls < 8 && !improved; ++ls, lam *= 0.5) {
-          const Eigen::Vector4d zn = z + lam * dz;
-          Eigen::Vector4d Pn;
+        if (big > kMaxStep) dz *= kMaxStep / big;  // trust region
+        Eigen::Vector4d zn, Pn;
+        bool ok = false;
+        for (int ls = 0; ls < 8 && !ok; ++ls, dz *= 0.5) {
+          zn = z + dz;
           try {
             Pn = pm.map(zn);
+            ok = std::isfinite(max_abs(Pn));
           } catch (const SimulationError&) {
-            continue;  // a trial state the integrator cannot follow: shorten the step
-          }
-          const double rn = max_abs(Pn - zn);
-          if (std::isfinite(rn) && rn < res) {
-            z = zn;
-            Pz = Pn;
-            R = Pn - zn;
-            res = rn;
-            improved = true;
+            ok = false;  // a trial state the integrator cannot follow: shorten the step
           }
         }
+        if (!ok) break;
+        const Eigen::Vector4d Rn = Pn - zn, step = zn - z;
+        if (k < kBroydenSteps)
+          J += ((Rn - R) - J * step) * step.transpose() / step.squaredNorm();
+        else
+          J = jacobian(pm, zn, Rn, so.fd_step);  // Broyden stalled: full Newton
+        z = zn;
+        Pz = Pn;
+        R = Rn;
+        res = max_abs(R);
+        if (res < best) {
+          best = res;
+          best_z = z;
+          best_P = Pz;
+          bad = 0;
+        } else if (k < kBroydenSteps && res > 4 * best && ++bad >= 2) {
+          z = best_z;
+          Pz = best_P;
+          R = Pz - z;
+          res = best;
+          J = jacobian(pm, z, R, so.fd_step);
+          bad = 0;
+        }
+      }
+      if (res > best) {
+        z = best_z;
+        Pz = best_P;
+        R = Pz - z;
+        res = best;
       }
       if (res <= so.tol) break;
       start /= 4;
