@@ -1,0 +1,246 @@
+"""``robodolphin report``: the paper's study end to end (SPEC §6-§7).
+
+Baseline gait, the k_s = 1 and k_s = 0.5 pi / b sweeps with their refined
+optima, the k_s study, the figures equivalent to the paper's Figs. 3-9 and
+``report.md`` with this project's numbers beside the paper's.  Sweeps are
+stored under the output directory and resume when the command is rerun.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+
+import numpy as np
+
+from . import config as _config
+from . import figures
+from . import gait as _gait
+from . import sweep as _sweep
+
+# SPEC §7: the paper's figures, for comparison only (never used in a computation).
+PAPER = {
+    "baseline_steady_speed": 0.543,
+    "ks1_k_amp": 1.0,
+    "ks1_psi_deg": 25.0,
+    "ks1_speed": 0.62,
+    "ks1_negative_psi": "(35, 103)",
+    "ksmax_k_amp": 3.8,
+    "ksmax_psi_deg": 2.0,
+    "torque_before": [0.943, 0.579, 0.199],
+    "torque_after": [1.372, 0.819, 0.253],
+}
+
+GRIDS = {
+    # (k_amp count for k_s = 1, psi count, k_amp count for ks_max, ks values, ks k-count, ks psi count)
+    "quick": (3, 5, 3, 2, 3, 4),
+    "default": (11, 46, 17, 6, 6, 19),
+    "full": (21, 181, 33, 8, 9, 37),
+}
+
+
+def _intervals(psi, speed):
+    """Contiguous psi ranges (deg) where the speed is negative."""
+    out, start, prev = [], None, None
+    for p, v in zip(psi, speed):
+        if math.isfinite(v) and v < 0:
+            if start is None:
+                start = p
+            prev = p
+        elif start is not None:
+            out.append((start, prev))
+            start = None
+    if start is not None:
+        out.append((start, prev))
+    return out
+
+
+def _fmt(x, nd=3):
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "n/a"
+    if isinstance(x, (list, tuple)):
+        return " / ".join(_fmt(v, nd) for v in x)
+    return f"{x:.{nd}f}"
+
+
+def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: int = 1,
+        progress: bool = True, argv=None) -> dict:
+    from .cli import provenance, study_point, write_json
+
+    t_start = time.perf_counter()
+    os.makedirs(out, exist_ok=True)
+    kc1, pc, kcm, nks, kks, pks = GRIDS["quick" if quick else "full" if full else "default"]
+    settings = _sweep.settings_from_config(cfg, "steady")
+    base = _config.base_gait(cfg)
+    gsum = _gait.gait_summary(base)
+    b = gsum["fluke_amplitude_rad"]
+    ks_max = 0.5 * math.pi / b
+    files = {}
+
+    # Baseline (paper Figs. 4-7).
+    t0 = time.perf_counter()
+    bl = study_point(cfg, 1.0, 0.0)
+    files["fig4_joint_angles"] = figures.joint_angles(base, os.path.join(out, "fig4_joint_angles.png"))
+    files["fig5_speeds"] = figures.speeds_over_time(bl["result"], os.path.join(out, "fig5_speeds.png"),
+                                                    "head speeds from rest, baseline gait")
+    files["fig6_tracks"] = figures.tracks(bl["result"], os.path.join(out, "fig6_tracks.png"), bl["robot"].links,
+                                          "tracks of O1 and the fluke's quarter chord, baseline")
+    baseline_time = time.perf_counter() - t0
+
+    # k_s = 1 sweep (paper Fig. 3) and its optimum.
+    psi_vals = np.linspace(0.0, 180.0, pc)
+    k1 = np.linspace(0.0, 1.0, kc1)
+    t0 = time.perf_counter()
+    rows1 = _sweep.run_sweep(cfg, _sweep.grid_points(k1, psi_vals), settings, jobs=jobs,
+                             out_dir=os.path.join(out, "sweep_ks1"), progress=progress, label="k_s=1")
+    sweep1_time = time.perf_counter() - t0
+    opt1 = _sweep.optimize(cfg, rows1, "steady", ((0.0, 1.0), (0.0, 180.0)), settings)
+    files["fig3_speed_map_ks1"] = figures.speed_map(rows1, os.path.join(out, "fig3_speed_map_ks1.png"), "steady",
+                                                    "steady mean speed, k_s = 1")
+    files["fig3_speed_map_ks1_from_rest"] = figures.speed_map(
+        rows1, os.path.join(out, "fig3_speed_map_ks1_from_rest.png"), "from-rest", "60-period mean from rest, k_s = 1")
+    at_one = [r for r in rows1 if r["k_amp"] == 1.0]
+    neg_steady = _intervals([r["psi_deg"] for r in at_one], [r["steady_speed"] for r in at_one])
+    neg_rest = _intervals([r["psi_deg"] for r in at_one], [r["mean_speed_from_rest"] for r in at_one])
+
+    # The optimum's run (torques after, paper Fig. 7).
+    best = study_point(cfg, opt1["k_amp"], opt1["psi_deg"])
+    curves = {}
+    for label, pt in (("baseline", bl), (f"optimum k_s=1", best)):
+        if pt["cycle"] is not None:
+            curves[label] = (pt["cycle"].t, pt["cycle"].tau)
+    files["fig7_torques"] = figures.torques_over_period(curves, os.path.join(out, "fig7_torques.png"))
+
+    # k_s = 0.5 pi / b sweep (paper Fig. 8).
+    km = np.linspace(0.0, ks_max, kcm)
+    t0 = time.perf_counter()
+    rowsm = _sweep.run_sweep(cfg, _sweep.grid_points(km, psi_vals), settings, jobs=jobs,
+                             out_dir=os.path.join(out, "sweep_ksmax"), progress=progress, label="k_s=max")
+    sweepm_time = time.perf_counter() - t0
+    optm = _sweep.optimize(cfg, rowsm, "steady", ((0.0, ks_max), (0.0, 180.0)), settings)
+    files["fig8_speed_map_ksmax"] = figures.speed_map(rowsm, os.path.join(out, "fig8_speed_map_ksmax.png"),
+                                                      "steady", f"steady mean speed, k_s = 0.5 pi / b = {ks_max:.2f}")
+
+    # k_s study (paper Fig. 9).
+    from .cli import ks_study
+
+    t0 = time.perf_counter()
+    ks_rows = ks_study(cfg, np.linspace(1.0, ks_max, nks), np.linspace(0.0, 180.0, pks), kks, "steady", jobs,
+                       os.path.join(out, "ks_study"), progress)
+    ks_time = time.perf_counter() - t0
+    files["fig9_ks_study"] = figures.ks_curve(ks_rows, os.path.join(out, "fig9_ks_study.png"))
+
+    bls, bes = bl["summary"], best["summary"]
+    n_points = len(rows1) + len(rowsm)
+    summary = {
+        "baseline": {k: bls[k] for k in ("steady_speed", "mean_speed_from_rest", "torque_amplitude", "settle_time_s",
+                                         "mean_power_w", "cost_of_transport", "steady_mean_u2",
+                                         "steady_peak_alpha_deg", "fluke_amplitude_deg")},
+        "fluke_amplitude_b_rad": b,
+        "ks_max": ks_max,
+        "gait": {k: gsum[k] for k in ("amplitude_deg", "phase_deg")},
+        "ks1_optimum": {k: opt1[k] for k in ("k_amp", "psi_deg", "speed", "grid_best", "evaluations")},
+        "ks1_optimum_run": {k: bes[k] for k in ("steady_speed", "mean_speed_from_rest", "torque_amplitude",
+                                                 "mean_power_w", "cost_of_transport")},
+        "ks1_negative_psi_deg_steady": neg_steady,
+        "ks1_negative_psi_deg_from_rest": neg_rest,
+        "ksmax_optimum": {k: optm[k] for k in ("k_amp", "psi_deg", "speed", "grid_best", "evaluations")},
+        "ks_study": ks_rows,
+        "grid": {"k_s=1": [kc1, pc], "k_s=max": [kcm, pc], "ks_study": [nks, kks, pks]},
+        "timing_s": {"baseline": baseline_time, "sweep_ks1": sweep1_time, "sweep_ksmax": sweepm_time,
+                     "ks_study": ks_time, "total": time.perf_counter() - t_start,
+                     "per_sweep_point": (sweep1_time + sweepm_time) / max(1, n_points)},
+        "jobs": jobs,
+        "files": files,
+    }
+    write_json(os.path.join(out, "report.json"), {**summary, "provenance": provenance(cfg, argv)})
+    with open(os.path.join(out, "report.md"), "w") as fh:
+        fh.write(markdown(summary))
+    return summary
+
+
+def markdown(s: dict) -> str:
+    bl, o1, om = s["baseline"], s["ks1_optimum"], s["ksmax_optimum"]
+    run1 = s["ks1_optimum_run"]
+    neg = ", ".join(f"[{a:g}, {b:g}]" for a, b in s["ks1_negative_psi_deg_steady"]) or "none"
+    neg_r = ", ".join(f"[{a:g}, {b:g}]" for a, b in s["ks1_negative_psi_deg_from_rest"]) or "none"
+    P = PAPER
+    lines = [
+        "# robodolphin report: Shen et al. (2012) reproduced",
+        "",
+        "All numbers below were computed by this run (`report.json` has them in full); the paper's",
+        "values are quoted from SPEC.md §7 for comparison only.",
+        "",
+        "| quantity | paper | this project |",
+        "|---|---|---|",
+        f"| baseline steady mean speed (m/s) | {P['baseline_steady_speed']} | {_fmt(bl['steady_speed'], 4)} |",
+        f"| baseline 60-period mean from rest (m/s) | not stated | {_fmt(bl['mean_speed_from_rest'], 4)} |",
+        f"| baseline settle time (s) | about 20 | {_fmt(bl['settle_time_s'], 1)} |",
+        f"| baseline torque amplitudes tau1/tau2/tau3 (N m) | {_fmt(P['torque_before'])} | {_fmt(bl['torque_amplitude'])} |",
+        f"| fluke amplitude b (deg) | not stated | {_fmt(bl['fluke_amplitude_deg'], 3)} |",
+        f"| k_s = 1 optimum (k_amp*, psi*) | ({P['ks1_k_amp']}, {P['ks1_psi_deg']} deg) | "
+        f"({_fmt(o1['k_amp'])}, {_fmt(o1['psi_deg'], 2)} deg) |",
+        f"| k_s = 1 optimum speed (m/s) | {P['ks1_speed']} | {_fmt(o1['speed'], 4)} (steady) |",
+        f"| psi with negative speed at k_amp = 1 (deg) | {P['ks1_negative_psi']} | {neg} (steady); {neg_r} (from rest) |",
+        f"| torque amplitudes at the k_s = 1 optimum (N m) | {_fmt(P['torque_after'])} | {_fmt(run1['torque_amplitude'])} |",
+        f"| k_s = 0.5 pi / b | not stated | {_fmt(s['ks_max'], 3)} |",
+        f"| k_s = 0.5 pi / b optimum (k_amp*, psi*) | ({P['ksmax_k_amp']}, {P['ksmax_psi_deg']} deg) | "
+        f"({_fmt(om['k_amp'])}, {_fmt(om['psi_deg'], 2)} deg) |",
+        f"| k_s = 0.5 pi / b optimum speed (m/s) | not stated | {_fmt(om['speed'], 4)} |",
+        "",
+        "## k_s study (paper Fig. 9)",
+        "",
+        "| k_s | optimized speed (m/s) | k_amp* | psi* (deg) | amplitude scaling only (m/s) |",
+        "|---|---|---|---|---|",
+    ]
+    for r in s["ks_study"]:
+        lines.append(f"| {r['k_s']:.3f} | {r['optimized_speed']:.4f} | {r['k_amp']:.3f} | {r['psi_deg']:.2f} | "
+                     f"{r['scaling_only_speed']:.4f} |")
+    t = s["timing_s"]
+    lines += [
+        "",
+        "## Figures",
+        "",
+        "| paper | file |",
+        "|---|---|",
+        "| Fig. 3 (speed map, k_s = 1) | `fig3_speed_map_ks1.png`, `fig3_speed_map_ks1_from_rest.png` |",
+        "| Fig. 4 (joint angles) | `fig4_joint_angles.png` |",
+        "| Fig. 5 (u1, u2 over 60 periods) | `fig5_speeds.png` |",
+        "| Fig. 6 (tracks of O1 and O4) | `fig6_tracks.png` |",
+        "| Fig. 7 (joint torques over a period) | `fig7_torques.png` |",
+        "| Fig. 8 (speed map, k_s = 0.5 pi / b) | `fig8_speed_map_ksmax.png` |",
+        "| Fig. 9 (k_s study) | `fig9_ks_study.png` |",
+        "",
+        "## Why the numbers differ from the paper's",
+        "",
+        "- The paper leaves the stall angle, the Oswald factor, the fluke's profile drag and the",
+        "  buoyancy arm unstated; SPEC.md assumes alpha_stall = 15 deg, e = 1, C_Dx = 0.02, d = 0.01 m.",
+        "  The steady cycle slides along the stall boundary (peak |alpha| = "
+        f"{_fmt(bl['steady_peak_alpha_deg'], 3)} deg here), so the speed depends directly on alpha_stall.",
+        "- The body wave is mapped onto the robot as SPEC §5 defines (phase in the dolphin's metres,",
+        "  amplitude scaled to the robot); the paper does not state its mapping, and the fluke amplitude b",
+        "  it fitted is not given.",
+        "- The hard stall switch is integrated exactly: crossings are located by CVODE root finding and",
+        "  sliding along the switching surface follows Filippov's convention (the small-step limit of the",
+        "  hard switch, checked against a fixed-step RK4 run). The paper does not say how it integrated",
+        "  the discontinuity.",
+        "- `steady` is the limit cycle found by shooting; the paper's 'from rest' figure averages the",
+        "  transient too, which is why the two differ.",
+        "",
+        f"Run time: {t['total']:.1f} s on {s['jobs']} thread(s) (baseline {t['baseline']:.1f} s, k_s = 1 sweep "
+        f"{t['sweep_ks1']:.1f} s, k_s = max sweep {t['sweep_ksmax']:.1f} s, k_s study {t['ks_study']:.1f} s; "
+        f"{t['per_sweep_point'] * 1e3:.1f} ms per sweep point with both objectives).",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def summary_lines(s: dict, out: str) -> list[str]:
+    bl, o1, om = s["baseline"], s["ks1_optimum"], s["ksmax_optimum"]
+    return [
+        f"report: baseline steady {bl['steady_speed']:.4f} m/s, from rest {bl['mean_speed_from_rest']:.4f} m/s",
+        f"  k_s=1 optimum k_amp={o1['k_amp']:.3f} psi={o1['psi_deg']:.2f} deg -> {o1['speed']:.4f} m/s",
+        f"  k_s=max ({s['ks_max']:.2f}) optimum k_amp={om['k_amp']:.3f} psi={om['psi_deg']:.2f} deg -> {om['speed']:.4f} m/s",
+        f"  {s['timing_s']['total']:.1f} s; wrote {os.path.join(out, 'report.md')}",
+    ]
