@@ -249,6 +249,11 @@ class ReferenceModel:
 
     # ------------------------------------------------------------------ loads
     def _fluke(self, v, e, n, regime):
+        """Fluke force at H_N for a velocity v and link axes e, n.
+
+        regime None picks it from |alpha|; "attached", "stalled" (plate sign from
+        v_perp), "stalled+"/"stalled-" (plate sign held fixed by the simulator).
+        """
         vpar = v[0] * e[0] + v[1] * e[1]
         vperp = v[0] * n[0] + v[1] * n[1]
         alpha = math.atan2(vperp, vpar)
@@ -267,16 +272,24 @@ class ReferenceModel:
             # lift along rot(-90 deg) vhat = (vy, -vx); drag along -vhat
             F[0] = qA * (CL * vy - (CDi + self.CDx) * vx)
             F[1] = qA * (-CL * vx - (CDi + self.CDx) * vy)
-        else:
+        elif regime.startswith(STALLED):
             mag = qA * self.CN[-1]
             if self.plate_model == "sin":
                 mag *= abs(vperp) / U        # |sin alpha|
-            sgn = 1.0 if regime == STALLED + "+" else -1.0 if regime == STALLED + "-" else np.sign(vperp)
+            if regime.endswith("+"):
+                sgn = 1.0
+            elif regime.endswith("-"):
+                sgn = -1.0
+            else:
+                sgn = float(np.sign(vperp))
             F[0] = -sgn * mag * n[0]
             F[1] = -sgn * mag * n[1]
+        else:
+            raise ValueError(f"unknown fluke regime {regime!r}")
         return F, alpha, regime
 
-    def _loads(self, phi, w, E, Nn, vO1, regime):
+    def _body_loads(self, phi, w, E, Nn, vO1):
+        """Head drag, tail-plate drag and buoyancy (everything but the fluke)."""
         N = self.N
         R = np.zeros((N, 2))
         T = np.zeros(N)
@@ -291,26 +304,27 @@ class ReferenceModel:
             vperp = np.einsum("ij,ij->i", vH[1:N - 1], Nn[1:N - 1])
             R[1:N - 1] = (-half_rho * self.A[1:N - 1] * self.CN[1:N - 1]
                           * np.abs(vperp) * vperp)[:, None] * Nn[1:N - 1]
-        R[N - 1], alpha, regime = self._fluke(vH[N - 1], E[N - 1], Nn[N - 1], regime)
         if self.buoyancy:
             T[0] = -self.m[0] * self.g * self.d * math.sin(phi[0])
-        return R, T, alpha, regime, vH
+        return R, T, vH
 
     def loads(self, q, u, regime=None) -> dict:
-        """Per-link force at H_i, moment, fluke alpha and regime (SPEC §4).
+        """Per-link force at H_i (N x 2), moment (N), fluke alpha and regime (SPEC §4).
 
-        ``regime`` None picks it from |alpha| >= alpha_stall; "attached" or
-        "stalled" forces it (the simulator holds it fixed within a segment).
+        ``regime`` None picks the fluke regime from |alpha| >= alpha_stall;
+        "attached" or "stalled" forces it (the simulator holds it fixed within a
+        segment; a sliding segment blends the two, see prescribed_dynamics).
         """
         phi, w = self._angles(q, u)
         E = np.column_stack((np.cos(phi), np.sin(phi)))
         Nn = np.column_stack((-E[:, 1], E[:, 0]))
-        R, T, alpha, regime, vH = self._loads(phi, w, E, Nn, np.asarray(u[:2], float), regime)
+        R, T, vH = self._body_loads(phi, w, E, Nn, np.asarray(u[:2], float))
+        R[-1], alpha, reg = self._fluke(vH[-1], E[-1], Nn[-1], regime)
         return {"forces": R, "moments": T, "alpha": alpha,
-                "regime": regime.rstrip("+-"), "v_H": vH}
+                "regime": reg.rstrip("+-"), "v_H": vH}
 
     def load_power(self, q, u, regime=None) -> float:
-        """Power of the hydrodynamic (and buoyancy) loads, sum R_i.v_Hi + T_i phidot_i."""
+        """Power of the loads, sum_i R_i . v_Hi + T_i phidot_i."""
         ld = self.loads(q, u, regime)
         return float(np.sum(ld["forces"] * ld["v_H"]) + ld["moments"] @ np.asarray(u[2:], float))
 
@@ -321,8 +335,8 @@ class ReferenceModel:
         M, F0, E, Nn = self._mass_and_bias(phi, w)
         rhs = F0 + self.B @ np.asarray(torques, dtype=float)
         if loads_on:
-            R, T, _, _, _ = self._loads(phi, w, E, Nn, np.asarray(u[:2], float), regime)
-            rhs += self._gen_forces(Nn, R, T)
+            ld = self.loads(q, u, regime)
+            rhs += self._gen_forces(Nn, ld["forces"], ld["moments"])
         return np.linalg.solve(M, rhs)
 
     def full_state(self, t, y, gait):
@@ -334,8 +348,23 @@ class ReferenceModel:
         u[3:] = y[5] + np.cumsum(thd)
         return q, u, thdd
 
+    def _stall_of(self, surface):
+        """Stalled regime on the far side of switching surface 'up' (alpha=+a_s) or 'dn'."""
+        if self.plate_model == "sin":
+            return STALLED
+        return STALLED + ("+" if surface == "up" else "-")
+
     def prescribed_dynamics(self, t, y, gait, regime=None):
-        """Prescribed gait: returns (ydot, tau, info) for y = (x, y, theta_1, u_1, u_2, u_3)."""
+        """Prescribed gait: returns (ydot, tau, info) for y = (x, y, theta_1, u_1, u_2, u_3).
+
+        ``regime``: None (hard switch from the current alpha), "attached",
+        "stalled", "stalled+"/"stalled-", or "slide_up"/"slide_dn": Filippov
+        sliding on alpha = +-alpha_stall, where the fluke force is the convex
+        combination lam*F_attached + (1-lam)*F_stalled that keeps the state on
+        the switching surface (with a weak restoring term kappa*g against drift).
+        info holds alpha, the regime, lam and, for sliding, the rates dg/dt of the
+        switching function under either pure regime.
+        """
         self.n_eval += 1
         N = self.N
         th, thd, thdd = gait(t)
@@ -343,18 +372,62 @@ class ReferenceModel:
         w = y[5] + np.concatenate(([0.0], np.cumsum(thd)))
         M, F0, E, Nn = self._mass_and_bias(phi, w)
         vO1 = np.array((y[3], y[4]))
-        R, T, alpha, reg, _ = self._loads(phi, w, E, Nn, vO1, regime)
+        R, T, vH = self._body_loads(phi, w, E, Nn, vO1)
         s0 = np.zeros(N + 2)
         s0[3:] = np.cumsum(thdd)
         A = np.empty((N + 2, N + 2))
         A[:, :3] = M @ self.S
         A[:, 3:] = -self.B
         b = F0 + self._gen_forces(Nn, R, T) - M @ s0
-        sol = np.linalg.solve(A, b)
+        e, n = E[-1], Nn[-1]
+        # generalized-force map of a force at H_N
+        JH = np.zeros((N + 2, 2))
+        JH[0, 0] = JH[1, 1] = 1.0
+        JH[2:] = self.aH[-1][:, None] * Nn
+        info = {}
+        if regime is not None and regime.startswith("slide"):
+            surface = regime[6:]
+            Fa, alpha, _ = self._fluke(vH[-1], e, n, ATTACHED)
+            Fs, _, _ = self._fluke(vH[-1], e, n, self._stall_of(surface))
+            X = np.linalg.solve(A, np.column_stack((b + JH @ Fa, b + JH @ Fs)))
+            g, ga = self._gdot(X[:3, 0], thdd, phi, w, E, Nn, vH[-1], surface)
+            _, gs = self._gdot(X[:3, 1], thdd, phi, w, E, Nn, vH[-1], surface)
+            den = gs - ga
+            lam = (gs + self.kappa * g) / den if den != 0.0 else 0.5
+            sol = lam * X[:, 0] + (1.0 - lam) * X[:, 1]
+            info.update(lam=lam, gdot_attached=ga, gdot_stalled=gs, g=g)
+            reg = "sliding"
+        else:
+            Ff, alpha, reg = self._fluke(vH[-1], e, n, regime)
+            sol = np.linalg.solve(A, b + JH @ Ff)
+            reg = reg.rstrip("+-")
+            info["lam"] = 1.0 if reg == ATTACHED else 0.0
         ydot = np.empty(6)
         ydot[:3] = y[3:6]
         ydot[3:] = sol[:3]
-        return ydot, sol[3:], {"alpha": alpha, "regime": reg.rstrip("+-")}
+        info.update(alpha=alpha, regime=reg)
+        return ydot, sol[3:], info
+
+    kappa = 20.0   # 1/s, weak pull back onto the sliding surface against integration drift
+
+    def _gdot(self, z, thdd, phi, w, E, Nn, v, surface):
+        """Switching function g and its rate for accelerations z = (udot1, udot2, udot3)."""
+        sa, ca = math.sin(self.alpha_stall), math.cos(self.alpha_stall)
+        phidd = z[2] + np.concatenate(([0.0], np.cumsum(thdd)))
+        a = self.aH[-1]
+        acc = z[:2] + (a * phidd) @ Nn - (a * w * w) @ E
+        e, n, wN = E[-1], Nn[-1], w[-1]
+        vpar, vperp = v @ e, v @ n
+        dpar = acc @ e + wN * vperp
+        dperp = acc @ n - wN * vpar
+        if surface == "up":
+            return vpar * sa - vperp * ca, dpar * sa - dperp * ca
+        return vpar * sa + vperp * ca, dpar * sa + dperp * ca
+
+    def _gdots(self, t, y, gait, surface):
+        """(g, dg/dt attached, dg/dt stalled) at a state, for the given surface."""
+        info = self.prescribed_dynamics(t, y, gait, "slide_" + surface)[2]
+        return info["g"], info["gdot_attached"], info["gdot_stalled"]
 
     # ------------------------------------------------------------------ switching functions
     def _fluke_rel(self, t, y, gait):
@@ -370,7 +443,7 @@ class ReferenceModel:
         return vx * c[-1] + vy * s[-1], -vx * s[-1] + vy * c[-1]
 
     def _regime_of(self, vpar, vperp):
-        if abs(math.atan2(vperp, vpar)) < self.alpha_stall:
+        if not self.fluke_force or abs(math.atan2(vperp, vpar)) < self.alpha_stall:
             return ATTACHED
         if self.plate_model == "paper":
             return STALLED + ("+" if vperp >= 0 else "-")
@@ -378,21 +451,28 @@ class ReferenceModel:
 
     # ------------------------------------------------------------------ simulation
     def simulate(self, gait, periods, omega, rtol=1e-8, atol=1e-10, samples_per_period=50,
-                 method="DOP853", max_step=np.inf, guard=1e-9, amp_samples=400,
-                 max_segments=1_000_000):
+                 method="RK45", max_step=np.inf, guard=1e-9, amp_samples=400,
+                 max_segments=200_000):
         """Integrate from rest (SPEC §6) for ``periods`` periods of the gait.
 
         Switching functions (smooth in the state, unlike |alpha|, whose kink at
-        alpha = 0 lets a step jump over the whole attached band unseen):
+        alpha = 0 lets one step jump over the whole attached band unseen):
             g_up = v_par sin(a_s) - v_perp cos(a_s) = U sin(a_s - alpha)
             g_dn = v_par sin(a_s) + v_perp cos(a_s) = U sin(a_s + alpha)
         attached <=> g_up > 0 and g_dn > 0. Their zeros at alpha = +-(180 - a_s)
         (fluke sliding backward) are no stall switch and are recognised by v_par < 0.
 
-        Returns a dict with t, y (samples x 6), torques (samples x N-1), alpha and
-        regime at the samples, mean_u1 = x(T)/T, per-period mean speeds, torque
-        amplitudes (half peak-to-peak over the last period, from ``amp_samples``
-        points of the dense output), RHS evaluation count, event counts, wall time.
+        At a crossing the rates dg/dt under both regimes decide what follows:
+        a transversal crossing flips the regime; if both regimes push the state
+        back onto the surface (dg/dt_attached < 0 < dg/dt_stalled) the motion
+        is a Filippov sliding mode, integrated as its own smooth segment until
+        one of the two rates changes sign.
+
+        Returns a dict with t, y (samples x 6), torques (samples x N-1), alpha,
+        regime and lam at the samples, mean_u1 = x(T)/T, per-period mean speeds,
+        torque amplitudes (half peak-to-peak over the last period, from
+        ``amp_samples`` points of the dense output), RHS evaluation counts,
+        event counts, sliding time and wall time.
         """
         wall0 = time.perf_counter()
         T = 2.0 * math.pi / omega
@@ -401,6 +481,7 @@ class ReferenceModel:
         t_eval = np.linspace(0.0, tf, n_s + 1)
         sa, ca = math.sin(self.alpha_stall), math.cos(self.alpha_stall)
         cache = {"key": None, "val": None}
+        scache = {"key": None, "val": None}
 
         def rel(t, y):                      # one kinematics per (t, y) for all event functions
             key = (t, y.tobytes())
@@ -411,55 +492,76 @@ class ReferenceModel:
                                 vpar, vperp, math.hypot(vpar, vperp))
             return cache["val"]
 
+        def srel(t, y, surface):            # (g, gdot_att, gdot_stall), one solve per (t, y)
+            key = (t, y.tobytes(), surface)
+            if scache["key"] != key:
+                scache["key"] = key
+                scache["val"] = self._gdots(t, y, gait, surface)
+            return scache["val"]
+
         y0 = np.zeros(6)
         regime = self._regime_of(*self._fluke_rel(0.0, y0, gait))
         last_start = tf - T
         ts, ys, regs = [], [], []
         dense = []                           # (t0, t1, sol, regime) covering the last period
-        counts = {"switch": 0, "guard": 0, "plate_flip": 0, "backward": 0}
+        counts = {"switch": 0, "guard": 0, "plate_flip": 0, "backward": 0,
+                  "slide_enter": 0, "slide_exit": 0, "bounce": 0}
+        slide_time = 0.0
         nfev = 0
         n_seg = 0
+        n_zero = 0
         t0 = 0.0
         idx = 0                              # next t_eval index to fill
         eval0 = self.n_eval
         while True:
             n_seg += 1
             if n_seg > max_segments:
-                raise RuntimeError("too many switching segments (Zeno behaviour?)")
+                raise RuntimeError("too many switching segments")
             reg = regime
             attached = reg == ATTACHED
+            sliding = reg.startswith("slide")
 
             def fun(t, y, reg=reg):
                 return self.prescribed_dynamics(t, y, gait, reg)[0]
 
-            # main events: leave the current regime; guards: a restart on the wrong
-            # side by round-off that then moves away (tangential touch)
-            sgn = -1.0 if attached else 1.0          # direction of travel of g when leaving
-            events = []
-            kinds = []
-            for j in (0, 1):
-                def ev(t, y, j=j):
-                    return rel(t, y)[j]
+            events, kinds = [], []
+            if sliding:
+                surface = reg[6:]
 
-                def evg(t, y, j=j, off=sgn * guard):
-                    r = rel(t, y)
-                    return r[j] - off * r[4]
-                ev.terminal = True
-                ev.direction = sgn
-                evg.terminal = True
-                evg.direction = sgn
-                events += [ev, evg]
-                kinds += ["switch", "guard"]
-            if reg.startswith(STALLED) and self.plate_model == "paper":
-                def evp(t, y):
-                    return rel(t, y)[3]
-                evp.terminal = True
-                evp.direction = -1.0 if reg.endswith("+") else 1.0
-                events.append(evp)
-                kinds.append("plate_flip")
-            te = t_eval[idx:]
-            sol = solve_ivp(fun, (t0, tf), y0, method=method, t_eval=te, events=events,
-                            rtol=rtol, atol=atol, max_step=max_step, dense_output=True)
+                def ev_a(t, y, s=surface):       # attached side stops pushing into stall
+                    return srel(t, y, s)[1]
+
+                def ev_s(t, y, s=surface):       # stalled side stops pushing back
+                    return srel(t, y, s)[2]
+                ev_a.terminal = ev_s.terminal = True
+                ev_a.direction = 1.0
+                ev_s.direction = -1.0
+                events, kinds = [ev_a, ev_s], [("exit_att", surface), ("exit_stall", surface)]
+            elif self.fluke_force:
+                # main events leave the current regime; guards catch a restart that
+                # sits on the wrong side by round-off and moves away (tangency)
+                sgn = -1.0 if attached else 1.0
+                for j, surface in ((0, "up"), (1, "dn")):
+                    def ev(t, y, j=j):
+                        return rel(t, y)[j]
+
+                    def evg(t, y, j=j, off=sgn * guard):
+                        r = rel(t, y)
+                        return r[j] - off * r[4]
+                    ev.terminal = evg.terminal = True
+                    ev.direction = evg.direction = sgn
+                    events += [ev, evg]
+                    kinds += [("switch", surface), ("guard", surface)]
+                if reg.startswith(STALLED) and self.plate_model == "paper":
+                    def evp(t, y):
+                        return rel(t, y)[3]
+                    evp.terminal = True
+                    evp.direction = -1.0 if reg.endswith("+") else 1.0
+                    events.append(evp)
+                    kinds.append(("plate_flip", None))
+            sol = solve_ivp(fun, (t0, tf), y0, method=method, t_eval=t_eval[idx:],
+                            events=events or None, rtol=rtol, atol=atol,
+                            max_step=max_step, dense_output=True)
             if sol.status < 0:
                 raise RuntimeError(f"solve_ivp failed after t={t0}: {sol.message}")
             nfev += sol.nfev
@@ -472,6 +574,8 @@ class ReferenceModel:
                 idx += k
             if sol.status == 0:
                 dense.append((t0, tf, sol.sol, reg))
+                if sliding:
+                    slide_time += tf - t0
                 break
             hit = [i for i, tev in enumerate(sol.t_events) if tev.size]
             i_ev = min(hit, key=lambda i: sol.t_events[i][0])
@@ -479,21 +583,42 @@ class ReferenceModel:
             y_end = sol.y_events[i_ev][0].copy()
             if t_end >= last_start:
                 dense.append((t0, t_end, sol.sol, reg))
-            kind = kinds[i_ev]
+            if sliding:
+                slide_time += t_end - t0
+            n_zero = n_zero + 1 if t_end == t0 else 0
+            if n_zero > 20:
+                raise RuntimeError(f"no progress at t={t0} in regime {reg}")
+            kind, surface = kinds[i_ev]
             vpar, vperp = self._fluke_rel(t_end, y_end, gait)
             if kind == "plate_flip":
                 regime = STALLED + ("-" if reg.endswith("+") else "+")
+                counts["plate_flip"] += 1
+            elif kind == "exit_att":
+                regime = ATTACHED
+                counts["slide_exit"] += 1
+            elif kind == "exit_stall":
+                regime = self._stall_of(surface)
+                counts["slide_exit"] += 1
             elif vpar <= 0.0:
-                # zero of g at alpha = +-(180 - a_s): not a stall switch, keep the regime
+                # zero of g at alpha = +-(180 - a_s): not a stall switch
                 counts["backward"] += 1
                 regime = reg
-            elif attached:
-                regime = STALLED if self.plate_model == "sin" else \
-                    STALLED + ("+" if vperp >= 0 else "-")
             else:
-                regime = ATTACHED
-            if kind != "plate_flip" and vpar > 0.0:
                 counts[kind] += 1
+                _, ga, gs = srel(t_end, y_end, surface)
+                if ga < 0.0 < gs:
+                    regime = "slide_" + surface
+                    counts["slide_enter"] += 1
+                elif attached:
+                    if gs <= 0.0:
+                        regime = self._stall_of(surface)
+                    else:
+                        counts["bounce"] += 1     # tangential touch, stays attached
+                else:
+                    if ga >= 0.0:
+                        regime = ATTACHED
+                    else:
+                        counts["bounce"] += 1     # tangential touch, stays stalled
             t0, y0 = t_end, y_end
             if t0 >= tf:
                 break
@@ -504,12 +629,16 @@ class ReferenceModel:
         Y = np.vstack(ys)
         if t.size != t_eval.size:
             raise RuntimeError("sample bookkeeping error")
-        # torques at the samples (post-processing; not in nfev)
+        # torques at the samples (post-processing; not in the counts)
         tau = np.empty((t.size, self.N - 1))
         alpha = np.empty(t.size)
+        lam = np.empty(t.size)
+        regime_out = []
         for j in range(t.size):
             _, tau[j], info = self.prescribed_dynamics(t[j], Y[j], gait, regs[j])
             alpha[j] = info["alpha"]
+            lam[j] = info["lam"]
+            regime_out.append(info["regime"])
         # torque amplitudes over the last period from the dense output
         tt = np.linspace(last_start, tf, amp_samples + 1)
         tau_last = np.empty((tt.size, self.N - 1))
@@ -522,14 +651,16 @@ class ReferenceModel:
         x_per = np.interp(np.arange(int(periods) + 1) * T, t, Y[:, 0])
         self.n_eval = eval0 + n_rhs
         return {
-            "t": t, "y": Y, "torques": tau, "alpha": alpha,
-            "regime": np.array([r.rstrip("+-") for r in regs]),
+            "t": t, "y": Y, "torques": tau, "alpha": alpha, "lam": lam,
+            "regime": np.array(regime_out),
             "mean_u1": float(Y[-1, 0] / tf),
             "period_mean_speeds": np.diff(x_per) / T,
             "torque_amplitudes": amp,
             "nfev": int(nfev), "n_rhs": int(n_rhs),
             "n_switches": counts["switch"], "n_guard": counts["guard"],
             "n_plate_flips": counts["plate_flip"], "n_backward_zeros": counts["backward"],
+            "n_slide_enter": counts["slide_enter"], "n_slide_exit": counts["slide_exit"],
+            "n_bounce": counts["bounce"], "slide_time": slide_time,
             "n_segments": n_seg,
             "wall_time": time.perf_counter() - wall0, "integration_time": integ_time,
             "method": method, "rtol": rtol, "atol": atol, "period": T,

@@ -91,10 +91,6 @@ def qdot_of(u):
     return np.r_[u[0], u[1], u[2], np.diff(u[2:])]
 
 
-def full_state(q0, u0):
-    return np.r_[q0, u0]
-
-
 def rest_state(gait, t=0.0):
     """SPEC §6 rest state as (q, u): head at rest, joints at the gait's theta(t), theta'(t)."""
     th, dth, _ = gait.eval(t)
@@ -590,14 +586,24 @@ def test_cvode_matches_rk4_torque_amplitude_sine(cvode_rk4_runs):
     assert np.all(cv.branch[last] == 0)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "fitted gait: the steady cycle slides on the stall boundary; CVODE reports the Filippov "
-    "(motion-consistent) torques, 1.2375/0.7702/0.2488 N m, while the RK4 reference records the "
-    "lift-branch torque at its grid points (the state sits just inside the lift side there and the "
-    "plate branch acts only in the intermediate stages), 1.1661/0.7253/0.2393 N m: 4-6 % apart"))
-def test_cvode_matches_rk4_recorded_torque_amplitude_fitted(cvode_rk4_runs):
-    cv, rk = cvode_rk4_runs["fitted"]
-    np.testing.assert_allclose(cv.summary["torque_amplitude"], rk.summary["torque_amplitude"], rtol=5e-3)
+def test_cvode_matches_rk4_recorded_torque_amplitude_fitted(cfg, robot, fitted):
+    """Fitted gait: the steady cycle slides on the stall boundary, where the hard switch
+    chatters from step to step.  RK4 records the stage-weighted loads of each step (what
+    moved the state); averaged over windows of T/100 the chatter cancels and the torque
+    amplitudes agree with CVODE's Filippov torques within 0.5 %, as do mean speed and
+    mean power."""
+    n, win = 4000, 40
+    kw = dict(robot=robot, gait=fitted[0], periods=60, samples_per_period=n)
+    cv = rd.simulate(cfg, **kw)
+    rk = rd.simulate(cfg, integrator="rk4", rk4_steps_per_period=16000, **kw)
+
+    def windowed_amplitude(res):
+        tau = res.tau[-n - 1:-1].reshape(-1, win, 3).mean(axis=1)
+        return 0.5 * (tau.max(axis=0) - tau.min(axis=0))
+
+    np.testing.assert_allclose(windowed_amplitude(cv), windowed_amplitude(rk), rtol=5e-3)
+    np.testing.assert_allclose(cv.summary["mean_speed"], rk.summary["mean_speed"], rtol=5e-3)
+    np.testing.assert_allclose(cv.summary["mean_power"], rk.summary["mean_power"], rtol=5e-3)
 
 
 def test_cvode_filippov_torque_is_rk4_effective_torque(cfg, robot, fitted, steady_fitted):

@@ -474,6 +474,44 @@ void run_cvode(System& sys, const SimOptions& opt, const std::vector<Stop>& stop
 
 // --- RK4 reference of the hard switch ----------------------------------------
 
+// The hard switch makes the fluke force chatter from stage to stage while the
+// motion slides on the stall boundary, so the loads at a grid point are not
+// those that moved the state.  A recorded sample therefore carries the
+// stage-weighted (1, 2, 2, 1)/6 averages over the step that starts at it of
+// everything affine in the fluke force (u', torques, link loads, power):
+// exactly what the RK4 update used.
+struct StageAverage {
+  std::vector<double> udot, tau, loads;
+  double power = 0.0, load_power = 0.0, drag_power = 0.0;
+  void clear(const Dynamics& d) {
+    udot.assign(d.udot().size(), 0.0);
+    tau.assign(d.tau().size(), 0.0);
+    loads.assign(d.loads().size(), 0.0);
+    power = load_power = drag_power = 0.0;
+  }
+  void add(const Dynamics& d, double w) {
+    for (std::size_t i = 0; i < udot.size(); ++i) udot[i] += w * d.udot()[i];
+    for (std::size_t i = 0; i < tau.size(); ++i) tau[i] += w * d.tau()[i];
+    for (std::size_t i = 0; i < loads.size(); ++i) loads[i] += w * d.loads()[i];
+    power += w * d.joint_power();
+    load_power += w * d.load_power();
+    drag_power += w * d.drag_power();
+  }
+  void patch(SimResult& r, int links) const {
+    const int s = r.samples - 1, nu = links + 2, nj = links - 1;
+    std::copy(udot.begin(), udot.end(), r.udot.begin() + s * nu);
+    std::copy(tau.begin(), tau.end(), r.tau.begin() + s * nj);
+    for (int i = 0; i < links; ++i) {
+      r.link_force[(s * links + i) * 2] = loads[3 * i];
+      r.link_force[(s * links + i) * 2 + 1] = loads[3 * i + 1];
+      r.link_moment[s * links + i] = loads[3 * i + 2];
+    }
+    r.power[s] = power;
+    r.load_power[s] = load_power;
+    r.drag_power[s] = drag_power;
+  }
+};
+
 void run_rk4(System& sys, const SimOptions& opt, double T, std::vector<double> y, Recorder& rec,
              std::vector<double>& boundary_x, SimResult& res) {
   sys.regime = hydro::Regime::Auto;
@@ -483,25 +521,30 @@ void run_rk4(System& sys, const SimOptions& opt, double T, std::vector<double> y
   const long total = std::lround(opt.periods) * per;
   const double h = T / per;
   std::vector<double> k1(n), k2(n), k3(n), k4(n), tmp(n);
-  auto eval = [&](double t, const double* yy, double* out) {
+  StageAverage avg;
+  auto eval = [&](double t, const double* yy, double* out, double w) {
     if (!sys.rhs(t, yy, out))
       throw SimulationError("RK4: non-finite derivative at t = " + std::to_string(t), t);
+    avg.add(sys.dyn, w);
   };
   int last_branch = 0;
   for (long step = 0; step <= total; ++step) {
     const double t = opt.t0 + step * h;
-    if (step % every == 0 && (opt.record || t >= rec.keep_from)) rec.sample(sys, t, y.data());
+    const bool sampled = step % every == 0 && (opt.record || t >= rec.keep_from);
+    if (sampled) rec.sample(sys, t, y.data());
     if (step % per == 0) boundary_x.push_back(y[0]);
-    if (step == total) break;
-    eval(t, y.data(), k1.data());
+    avg.clear(sys.dyn);
+    eval(t, y.data(), k1.data(), 1.0 / 6);
     if (step > 0 && sys.dyn.branch() != last_branch) ++res.stall_switches;
     last_branch = sys.dyn.branch();
     for (int i = 0; i < n; ++i) tmp[i] = y[i] + 0.5 * h * k1[i];
-    eval(t + 0.5 * h, tmp.data(), k2.data());
+    eval(t + 0.5 * h, tmp.data(), k2.data(), 2.0 / 6);
     for (int i = 0; i < n; ++i) tmp[i] = y[i] + 0.5 * h * k2[i];
-    eval(t + 0.5 * h, tmp.data(), k3.data());
+    eval(t + 0.5 * h, tmp.data(), k3.data(), 2.0 / 6);
     for (int i = 0; i < n; ++i) tmp[i] = y[i] + h * k3[i];
-    eval(t + h, tmp.data(), k4.data());
+    eval(t + h, tmp.data(), k4.data(), 1.0 / 6);
+    if (sampled) avg.patch(res, sys.dyn.links());
+    if (step == total) break;  // the last step's stages only complete the final sample
     for (int i = 0; i < n; ++i) y[i] += h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
   }
   res.rhs_evals = 4 * total;

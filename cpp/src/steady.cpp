@@ -15,6 +15,7 @@ namespace {
 constexpr int kZ = 4;  // theta_1, u_1, u_2, u_3: x and y are cyclic
 constexpr double kMaxStep = 0.5;
 constexpr int kBroydenSteps = 8;
+constexpr int kFlowChunk = 30;
 
 struct PeriodMap {
   const Robot& robot;
@@ -97,14 +98,17 @@ SteadyResult steady_state(const Robot& robot, const FourierGait& gait, const Ste
     double res = max_abs(R), start = so.newton_start;
     int flowed = 0, it = 0;
     while (res > so.tol) {
-      while (res > start && flowed < so.fallback_periods) {
+      // Flow at most kFlowChunk periods before trying Newton anyway: a cycle
+      // that attracts slowly, or not at all (Newton also finds an unstable
+      // one), would otherwise never get its Newton attempt.
+      for (int chunk = 0; res > start && chunk < kFlowChunk && flowed < so.fallback_periods; ++chunk) {
         z = Pz;
         Pz = pm.map(z);
         R = Pz - z;
         res = max_abs(R);
         ++flowed;
       }
-      if (res <= so.tol || flowed >= so.fallback_periods) break;
+      if (res <= so.tol) break;
       // Broyden's method from a forward-difference Jacobian: one map per step
       // after the first.  Steps may raise |R| for a while (the slow mode makes
       // the map nearly singular and a first step often overshoots, then
@@ -160,7 +164,7 @@ SteadyResult steady_state(const Robot& robot, const FourierGait& gait, const Ste
         R = Pz - z;
         res = best;
       }
-      if (res <= so.tol) break;
+      if (res <= so.tol || flowed >= so.fallback_periods) break;
       start /= 4;
       if (start < so.tol) start = so.tol;
     }

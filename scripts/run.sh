@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# One entry point that does all set-up on a fresh Debian machine, then runs a job:
+#   bash scripts/run.sh report [ARGS]   the paper's study end to end (robodolphin report)
+#   bash scripts/run.sh test [ARGS]     the whole test suite (pytest)
+#   bash scripts/run.sh bench [ARGS]    the benchmarks
+#   bash scripts/run.sh setup           set-up only
+# Set-up: Debian packages only when missing (apt-get), a virtual environment in
+# .venv, and `pip install` of the project (its C++ core is built by
+# scikit-build-core through CMake) with its Python dependencies.
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$here"
+job="${1:-test}"
+shift || true
+
+need=()
+for pkg in build-essential cmake ninja-build libsundials-dev libeigen3-dev git; do
+  dpkg -s "$pkg" >/dev/null 2>&1 || need+=("$pkg")
+done
+python3 -c 'import ensurepip, venv' >/dev/null 2>&1 || need+=(python3-venv)
+if [ "${#need[@]}" -gt 0 ]; then
+  echo "setup: apt-get install ${need[*]}" >&2
+  SUDO=""
+  [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${need[@]}" >/dev/null
+fi
+
+venv="$here/.venv"
+if [ ! -x "$venv/bin/python" ]; then
+  echo "setup: python3 -m venv $venv" >&2
+  python3 -m venv "$venv"
+fi
+stamp="$venv/.robodolphin-installed"
+# Reinstall when any source the wheel is built from changed since the last install.
+if [ ! -f "$stamp" ] || [ -n "$(find pyproject.toml CMakeLists.txt cpp bindings derive generated configs -newer "$stamp" -type f 2>/dev/null | head -n 1)" ]; then
+  echo "setup: pip install .[test,dask] (builds the C++ core)" >&2
+  "$venv/bin/python" -m pip install -q --upgrade pip
+  "$venv/bin/python" -m pip install -q ".[test,dask]"
+  touch "$stamp"
+fi
+
+case "$job" in
+  setup) ;;
+  report) "$venv/bin/robodolphin" report --out "${OUT:-results}" "$@" ;;
+  test) "$venv/bin/python" -m pytest "$@" ;;
+  bench) "$venv/bin/python" benchmarks/run.py "$@" ;;
+  *) echo "usage: bash scripts/run.sh {report|test|bench|setup} [ARGS]" >&2; exit 2 ;;
+esac
