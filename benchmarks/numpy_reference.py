@@ -451,8 +451,8 @@ class ReferenceModel:
 
     # ------------------------------------------------------------------ simulation
     def simulate(self, gait, periods, omega, rtol=1e-8, atol=1e-10, samples_per_period=50,
-                 method="RK45", max_step=np.inf, guard=1e-9, amp_samples=400,
-                 max_segments=200_000):
+                 method="DOP853", max_step=np.inf, guard=1e-9, amp_samples=400,
+                 max_segments=200_000, y0=None, t_start=0.0):
         """Integrate from rest (SPEC §6) for ``periods`` periods of the gait.
 
         Switching functions (smooth in the state, unlike |alpha|, whose kink at
@@ -468,6 +468,9 @@ class ReferenceModel:
         is a Filippov sliding mode, integrated as its own smooth segment until
         one of the two rates changes sign.
 
+        ``y0``/``t_start`` (optional) start from another state and time instead
+        of rest at t = 0; the run then covers [t_start, t_start + periods*T].
+
         Returns a dict with t, y (samples x 6), torques (samples x N-1), alpha,
         regime and lam at the samples, mean_u1 = x(T)/T, per-period mean speeds,
         torque amplitudes (half peak-to-peak over the last period, from
@@ -476,9 +479,10 @@ class ReferenceModel:
         """
         wall0 = time.perf_counter()
         T = 2.0 * math.pi / omega
-        tf = periods * T
+        t_start = float(t_start)
+        tf = t_start + periods * T
         n_s = int(round(periods * samples_per_period))
-        t_eval = np.linspace(0.0, tf, n_s + 1)
+        t_eval = np.linspace(t_start, tf, n_s + 1)
         sa, ca = math.sin(self.alpha_stall), math.cos(self.alpha_stall)
         cache = {"key": None, "val": None}
         scache = {"key": None, "val": None}
@@ -499,8 +503,8 @@ class ReferenceModel:
                 scache["val"] = self._gdots(t, y, gait, surface)
             return scache["val"]
 
-        y0 = np.zeros(6)
-        regime = self._regime_of(*self._fluke_rel(0.0, y0, gait))
+        y0 = np.zeros(6) if y0 is None else np.array(y0, dtype=float)
+        regime = self._regime_of(*self._fluke_rel(t_start, y0, gait))
         last_start = tf - T
         ts, ys, regs = [], [], []
         dense = []                           # (t0, t1, sol, regime) covering the last period
@@ -510,7 +514,7 @@ class ReferenceModel:
         nfev = 0
         n_seg = 0
         n_zero = 0
-        t0 = 0.0
+        t0 = t_start
         idx = 0                              # next t_eval index to fill
         eval0 = self.n_eval
         while True:
@@ -648,12 +652,12 @@ class ReferenceModel:
                     break
             _, tau_last[j], _ = self.prescribed_dynamics(tj, sl(tj), gait, r)
         amp = 0.5 * (tau_last.max(axis=0) - tau_last.min(axis=0))
-        x_per = np.interp(np.arange(int(periods) + 1) * T, t, Y[:, 0])
+        x_per = np.interp(t_start + np.arange(int(periods) + 1) * T, t, Y[:, 0])
         self.n_eval = eval0 + n_rhs
         return {
             "t": t, "y": Y, "torques": tau, "alpha": alpha, "lam": lam,
             "regime": np.array(regime_out),
-            "mean_u1": float(Y[-1, 0] / tf),
+            "mean_u1": float((Y[-1, 0] - Y[0, 0]) / (tf - t_start)),
             "period_mean_speeds": np.diff(x_per) / T,
             "torque_amplitudes": amp,
             "nfev": int(nfev), "n_rhs": int(n_rhs),
@@ -667,15 +671,17 @@ class ReferenceModel:
         }
 
     # ------------------------------------------------------------------ fixed-step check
-    def simulate_rk4(self, gait, periods, omega, steps_per_period=2000):
+    def simulate_rk4(self, gait, periods, omega, steps_per_period=2000, y0=None, t_start=0.0):
         """Fixed-step classical RK4 of the hard switch (regime re-evaluated at every stage).
 
-        The cross-check SPEC §4 asks for. Returns mean_u1 = x(T)/T and the final state.
+        The cross-check SPEC §4 asks for. Returns mean_u1 = x(T)/T, per-period
+        mean speeds and the final state.
         """
         T = 2.0 * math.pi / omega
         h = T / steps_per_period
-        y = np.zeros(6)
-        t = 0.0
+        y = np.zeros(6) if y0 is None else np.array(y0, dtype=float)
+        x0 = y[0]
+        t = t_start
         f = lambda t, y: self.prescribed_dynamics(t, y, gait, None)[0]
         xs = [0.0]
         for k in range(int(periods * steps_per_period)):
@@ -684,12 +690,12 @@ class ReferenceModel:
             k3 = f(t + 0.5 * h, y + 0.5 * h * k2)
             k4 = f(t + h, y + h * k3)
             y = y + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
-            t = (k + 1) * h
+            t = t_start + (k + 1) * h
             if (k + 1) % steps_per_period == 0:
                 xs.append(y[0])
-        tf = periods * T
-        return {"mean_u1": float(y[0] / tf), "y": y,
-                "period_mean_speeds": np.diff(xs) / T, "t": tf}
+        xs[0] = x0
+        return {"mean_u1": float((y[0] - x0) / (periods * T)), "y": y,
+                "period_mean_speeds": np.diff(xs) / T, "t": t}
 
 
 def benchmark(periods=60, method="DOP853", rtol=1e-8, atol=1e-10, config=None):
