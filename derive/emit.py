@@ -89,9 +89,10 @@ def _cse(exprs):
 
 
 class _Function:
-    def __init__(self, name, signature, inputs, outputs, doc, epilogue=""):
+    def __init__(self, name, signature, inputs, outputs, doc, epilogue="", trig="q"):
         self.name = name
         self.epilogue = epilogue
+        self.trig = trig  # "q": sin/cos of phi_i computed from q; "sc": read from the sc array
         self.signature = signature
         self.inputs = inputs  # list of (symbol, c++ access)
         self.outputs = outputs  # list of (c++ lvalue, expr)
@@ -112,7 +113,13 @@ class _Function:
                 lines.append(f"  const double {sym} = {access};")
         n = plain.model.n_links
         need_phi = any(plain.s[i] in used or plain.c[i] in used for i in range(n))
-        if need_phi:
+        if self.trig == "sc":
+            for i in range(n):
+                if plain.s[i] in used:
+                    lines.append(f"  const double {plain.s[i]} = sc[{2 * i}];")
+                if plain.c[i] in used:
+                    lines.append(f"  const double {plain.c[i]} = sc[{2 * i + 1}];")
+        elif need_phi:
             # phi_i = theta_1 + ... + theta_i; every absolute angle up to the last used one.
             last = max(i for i in range(n) if plain.s[i] in used or plain.c[i] in used)
             lines.append(f"  double phi = q[2];")
@@ -174,6 +181,18 @@ def emit_model(model: DolphinModel, out_rel: str):
         pos, vel = model.points[name]
         vel_out += [(f"vel[{2 * k}]", plain(vel[0])), (f"vel[{2 * k + 1}]", plain(vel[1]))]
 
+    # The right-hand side's pair: sin/cos of the absolute angles once, the
+    # hydrodynamic centres' velocities, then M and F together (one CSE).
+    hydro_names = ["O1"] + [f"H{i}" for i in range(2, n + 1)]
+    sc_out = []
+    for i in range(n):
+        sc_out += [(f"sc[{2 * i}]", plain.s[i]), (f"sc[{2 * i + 1}]", plain.c[i])]
+    vh_out = []
+    for k, name in enumerate(hydro_names):
+        vel = model.points[name][1]
+        vh_out += [(f"vh[{2 * k}]", plain(vel[0])), (f"vh[{2 * k + 1}]", plain(vel[1]))]
+    mf_out = upper + [(f"F[{i}]", F[i]) for i in range(nq)]
+
     funcs = [
         _Function(
             "mass_matrix",
@@ -211,6 +230,22 @@ def emit_model(model: DolphinModel, out_rel: str):
             vel_out,
             "Velocities (x, y) in N of the points in kPointNames, flat [2*kPoints].",
         ),
+        _Function(
+            "kinematics_sc",
+            "const double* q, const double* u, const double* p, double* sc, double* vh",
+            q_in + u_in + p_in,
+            sc_out + vh_out,
+            "sc = (sin phi_i, cos phi_i) per link [2N]; vh = velocities of O1, H2..HN [2N].",
+        ),
+        _Function(
+            "mass_forcing_sc",
+            "const double* sc, const double* u, const double* p, const double* loads, double* M, double* F",
+            u_in + p_in + l_in,
+            mf_out,
+            "M (upper triangle evaluated, lower mirrored) and F from sc of kinematics_sc.",
+            epilogue=mirror,
+            trig="sc",
+        ),
     ]
     bodies = [f.render(plain) for f in funcs]
 
@@ -237,6 +272,9 @@ void forcing(const double* q, const double* u, const double* p, const double* lo
 void forcing_velocity(const double* q, const double* u, const double* p, double* F) noexcept;
 void positions(const double* q, const double* p, double* pos) noexcept;
 void velocities(const double* q, const double* u, const double* p, double* vel) noexcept;
+void kinematics_sc(const double* q, const double* u, const double* p, double* sc, double* vh) noexcept;
+void mass_forcing_sc(const double* sc, const double* u, const double* p, const double* loads, double* M,
+                     double* F) noexcept;
 
 }}  // namespace robodolphin::generated::{ns}
 """

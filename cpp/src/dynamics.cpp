@@ -10,9 +10,6 @@ using hydro::Vec2;
 
 Dynamics::Dynamics(const Robot& robot) : robot_(robot), model_(robot.model()), n_(robot.links()) {
   const int nu = n_ + 2;
-  hydro_point_.resize(n_);
-  hydro_point_[0] = model_.point_index("O1");
-  for (int i = 1; i < n_; ++i) hydro_point_[i] = model_.point_index("H" + std::to_string(i + 1));
   q_.assign(nu, 0.0);
   u_.assign(nu, 0.0);
   udot_.assign(nu, 0.0);
@@ -20,7 +17,8 @@ Dynamics::Dynamics(const Robot& robot) : robot_(robot), model_(robot.model()), n
   loads_.assign(model_.loads, 0.0);
   M_.assign(nu * nu, 0.0);
   F_.assign(nu, 0.0);
-  vel_.assign(2 * model_.points, 0.0);
+  sc_.assign(2 * n_, 0.0);
+  vh_.assign(2 * n_, 0.0);
   theta_.assign(n_ - 1, 0.0);
   dtheta_.assign(n_ - 1, 0.0);
   ddtheta_.assign(n_ - 1, 0.0);
@@ -50,22 +48,20 @@ void Dynamics::set_prescribed_state(double t, const double* y, const FourierGait
 void Dynamics::compute_loads(hydro::Regime regime) {
   const HydroParams& h = robot_.hydro();
   const RobotParams& r = robot_.robot();
-  model_.velocities(q_.data(), u_.data(), robot_.p().data(), vel_.data());
+  model_.kinematics_sc(q_.data(), u_.data(), robot_.p().data(), sc_.data(), vh_.data());
   std::fill(loads_.begin(), loads_.end(), 0.0);
   std::fill(drag_force_.begin(), drag_force_.end(), 0.0);
-  double phi = 0.0;
   alpha_ = 0.0;
   branch_ = 0;
   for (int i = 0; i < n_; ++i) {
-    phi += q_[2 + i];
-    const Vec2 e{std::cos(phi), std::sin(phi)};
-    const Vec2 v{vel_[2 * hydro_point_[i]], vel_[2 * hydro_point_[i] + 1]};
+    const Vec2 e{sc_[2 * i + 1], sc_[2 * i]};
+    const Vec2 v{vh_[2 * i], vh_[2 * i + 1]};
     Vec2 f;
     if (i == 0) {
       if (h.head_drag) f = hydro::head_drag(h.rho, h.head_axial_area, h.C_D1, r.area[0], h.C_N[0], v, e);
       drag_force_[0] = f.x;
       drag_force_[1] = f.y;
-      if (h.buoyancy) loads_[2] = hydro::buoyancy_moment(r.mass[0], h.g, h.d, phi);
+      if (h.buoyancy) loads_[2] = -r.mass[0] * h.g * h.d * sc_[0];  // hydro::buoyancy_moment
     } else if (i < n_ - 1) {
       if (h.tail_drag) f = hydro::plate_drag(h.rho, r.area[i], h.C_N[i], v, e);
       drag_force_[2 * i] = f.x;
@@ -90,8 +86,7 @@ void Dynamics::prescribed(double t, const double* y, const FourierGait& gait, hy
   compute_loads(regime);
   const double* p = robot_.p().data();
   const int nu = n_ + 2;
-  model_.mass_matrix(q_.data(), p, M_.data());
-  model_.forcing(q_.data(), u_.data(), p, loads_.data(), F_.data());
+  model_.mass_forcing_sc(sc_.data(), u_.data(), p, loads_.data(), M_.data(), F_.data());
   // u' = S a + b with a = (u1', u2', u3') and S = [e1, e2, sum of angular rows].
   // S^T B = 0 for the joint-torque map B, so S^T M S a = S^T (F - M b) is free
   // of the unknown torques: a 3x3 SPD solve instead of an (N+2)-square one.
@@ -153,8 +148,7 @@ void Dynamics::torque_driven(const double* y, const double* tau, hydro::Regime r
     loads_[3 * n_ + k] = tau[k];
   }
   const double* p = robot_.p().data();
-  model_.mass_matrix(q_.data(), p, M_.data());
-  model_.forcing(q_.data(), u_.data(), p, loads_.data(), F_.data());
+  model_.mass_forcing_sc(sc_.data(), u_.data(), p, loads_.data(), M_.data(), F_.data());
   Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> M(M_.data(), nu, nu);
   Eigen::Map<const Eigen::VectorXd> F(F_.data(), nu);
   Eigen::Map<Eigen::VectorXd>(udot_.data(), nu) = M.llt().solve(F);
@@ -204,19 +198,14 @@ double Dynamics::joint_power() const {
 
 double Dynamics::load_power() const {
   double pw = 0.0;
-  for (int i = 0; i < n_; ++i) {
-    const int k = hydro_point_[i];
-    pw += loads_[3 * i] * vel_[2 * k] + loads_[3 * i + 1] * vel_[2 * k + 1] + loads_[3 * i + 2] * u_[2 + i];
-  }
+  for (int i = 0; i < n_; ++i)
+    pw += loads_[3 * i] * vh_[2 * i] + loads_[3 * i + 1] * vh_[2 * i + 1] + loads_[3 * i + 2] * u_[2 + i];
   return pw;
 }
 
 double Dynamics::drag_power() const {
   double pw = 0.0;
-  for (int i = 0; i < n_; ++i) {
-    const int k = hydro_point_[i];
-    pw += drag_force_[2 * i] * vel_[2 * k] + drag_force_[2 * i + 1] * vel_[2 * k + 1];
-  }
+  for (int i = 0; i < n_; ++i) pw += drag_force_[2 * i] * vh_[2 * i] + drag_force_[2 * i + 1] * vh_[2 * i + 1];
   return pw;
 }
 

@@ -20,7 +20,9 @@ namespace {
                  &generated::links##n::forcing,                                             \
                  &generated::links##n::forcing_velocity,                                    \
                  &generated::links##n::positions,                                           \
-                 &generated::links##n::velocities},
+                 &generated::links##n::velocities,                                          \
+                 &generated::links##n::kinematics_sc,                                       \
+                 &generated::links##n::mass_forcing_sc},
 
 const std::vector<GeneratedModel>& registry() {
   static const std::vector<GeneratedModel> models{RD_MODEL_LIST};

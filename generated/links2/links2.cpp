@@ -189,4 +189,92 @@ void velocities(const double* q, const double* u, const double* p, double* vel) 
   vel[11] = -h2*w7 - w4;
 }
 
+// sc = (sin phi_i, cos phi_i) per link [2N]; vh = velocities of O1, H2..HN [2N].
+void kinematics_sc(const double* q, const double* u, const double* p, double* sc, double* vh) noexcept {
+  const double u1 = u[0];
+  const double u2 = u[1];
+  const double u3 = u[2];
+  const double u4 = u[3];
+  const double L1 = p[1];
+  const double L2 = p[6];
+  const double h2 = p[9];
+  double phi = q[2];
+  const double s1 = std::sin(phi);
+  const double c1_ = std::cos(phi);
+  phi += q[3];
+  const double s2 = std::sin(phi);
+  const double c2_ = std::cos(phi);
+  const double w0 = (1.0/2.0)*L1*u3;
+  const double w1 = L2*h2*u4;
+  sc[0] = s1;
+  sc[1] = c1_;
+  sc[2] = s2;
+  sc[3] = c2_;
+  vh[0] = u1;
+  vh[1] = u2;
+  vh[2] = s1*w0 + s2*w1 + u1;
+  vh[3] = -c1_*w0 - c2_*w1 + u2;
+}
+
+// M (upper triangle evaluated, lower mirrored) and F from sc of kinematics_sc.
+void mass_forcing_sc(const double* sc, const double* u, const double* p, const double* loads, double* M, double* F) noexcept {
+  const double u3 = u[2];
+  const double u4 = u[3];
+  const double m1 = p[0];
+  const double L1 = p[1];
+  const double I1 = p[2];
+  const double m2 = p[5];
+  const double L2 = p[6];
+  const double I2 = p[7];
+  const double c2 = p[8];
+  const double h2 = p[9];
+  const double R1x = loads[0];
+  const double R1y = loads[1];
+  const double T1 = loads[2];
+  const double R2x = loads[3];
+  const double R2y = loads[4];
+  const double T2 = loads[5];
+  const double tau1 = loads[6];
+  const double s1 = sc[0];
+  const double c1_ = sc[1];
+  const double s2 = sc[2];
+  const double c2_ = sc[3];
+  const double w0 = m1 + m2;
+  const double w1 = (1.0/2.0)*L1;
+  const double w2 = m2*w1;
+  const double w3 = s1*w2;
+  const double w4 = L2*s2;
+  const double w5 = c2*m2;
+  const double w6 = w4*w5;
+  const double w7 = c1_*w2;
+  const double w8 = L2*c2_;
+  const double w9 = w5*w8;
+  const double w10 = c2*w7;
+  const double w11 = c2*w3;
+  const double w12 = u3*u3;
+  const double w13 = w12*w7;
+  const double w14 = u4*u4;
+  const double w15 = w12*w3;
+  M[0] = w0;
+  M[1] = 0;
+  M[2] = w3;
+  M[3] = w6;
+  M[5] = w0;
+  M[6] = -w7;
+  M[7] = -w9;
+  M[10] = I1 + (1.0/4.0)*L1*L1*m2;
+  M[11] = w10*w8 + w11*w4;
+  M[15] = I2 + L2*L2*c2*c2*m2;
+  F[0] = R1x + R2x - w13 - w14*w9;
+  F[1] = R1y + R2y - w14*w6 - w15;
+  F[2] = R2x*s1*w1 - R2y*c1_*w1 + T1 - tau1 + w10*w14*w4 - w11*w14*w8;
+  F[3] = R2x*h2*w4 - R2y*h2*w8 + T2 - c2*w13*w4 + c2*w15*w8 + tau1;
+  M[4] = M[1];
+  M[8] = M[2];
+  M[12] = M[3];
+  M[9] = M[6];
+  M[13] = M[7];
+  M[14] = M[11];
+}
+
 }  // namespace robodolphin::generated::links2

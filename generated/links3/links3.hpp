@@ -21,5 +21,8 @@ void forcing(const double* q, const double* u, const double* p, const double* lo
 void forcing_velocity(const double* q, const double* u, const double* p, double* F) noexcept;
 void positions(const double* q, const double* p, double* pos) noexcept;
 void velocities(const double* q, const double* u, const double* p, double* vel) noexcept;
+void kinematics_sc(const double* q, const double* u, const double* p, double* sc, double* vh) noexcept;
+void mass_forcing_sc(const double* sc, const double* u, const double* p, const double* loads, double* M,
+                     double* F) noexcept;
 
 }  // namespace robodolphin::generated::links3

@@ -67,8 +67,8 @@ class Dynamics {
   const Robot& robot_;
   const GeneratedModel& model_;
   int n_;
-  std::vector<int> hydro_point_;  // index into the point list of H_i (O_1 for the head)
-  std::vector<double> q_, u_, udot_, tau_, loads_, M_, F_, vel_, theta_, dtheta_, ddtheta_, b_;
+  // sc_: sin/cos of the absolute angles; vh_: velocities of O1, H2..HN.
+  std::vector<double> q_, u_, udot_, tau_, loads_, M_, F_, sc_, vh_, theta_, dtheta_, ddtheta_, b_;
   std::vector<double> drag_force_;  // per link, the drag share of R_i (for drag_power)
   double alpha_ = 0.0;
   int branch_ = 0;

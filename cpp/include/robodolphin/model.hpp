@@ -22,6 +22,11 @@ struct GeneratedModel {
   void (*forcing_velocity)(const double* q, const double* u, const double* p, double* F) noexcept;
   void (*positions)(const double* q, const double* p, double* pos) noexcept;
   void (*velocities)(const double* q, const double* u, const double* p, double* vel) noexcept;
+  // The right-hand side's pair: sc = (sin phi_i, cos phi_i) and the velocities of
+  // O1, H2..HN in one pass, then M and F together from sc.
+  void (*kinematics_sc)(const double* q, const double* u, const double* p, double* sc, double* vh) noexcept;
+  void (*mass_forcing_sc)(const double* sc, const double* u, const double* p, const double* loads, double* M,
+                          double* F) noexcept;
 
   // Index of a named point ("nose", "O1", "J1".., "G2".., "H2"..); throws if absent.
   int point_index(const std::string& name) const;
