@@ -35,16 +35,34 @@ and the N+2 equations [M S, -B] (z, tau) = F_0 + Q_loads - M s0 are solved dense
 
 Stall switch (SPEC §4)
 ----------------------
-Inside each integration segment the fluke regime ("attached" lifting line or
-"stalled" flat plate) is held fixed, so the right-hand side is smooth there.
-A terminal event on |alpha| - alpha_stall (direction +1 while attached, -1 while
-stalled) stops the segment at the crossing and the integration restarts with
-the regime flipped.  A second, guard event at an offset of `guard` rad catches
-the one degenerate case the flip cannot: a restart at a tangential touch whose
-state lies on the wrong side by round-off and then moves away from the switch.
-With the "paper" plate model the plate force also flips sign with v_perp
-(alpha through +-180 deg, fluke sliding backward edge-on); that relay is handled
-the same way with a third event on v_perp while stalled.
+Inside each integration segment the fluke regime ("attached" lifting line,
+"stalled" flat plate, or "sliding", below) is held fixed, so the right-hand
+side is smooth there. Terminal events locate the switch and the integration
+restarts in the new regime. The switching functions are smooth in the state,
+
+    g_up = v_par sin(a_s) - v_perp cos(a_s) = U sin(a_s - alpha)
+    g_dn = v_par sin(a_s) + v_perp cos(a_s) = U sin(a_s + alpha)
+
+(attached <=> both > 0), not |alpha| - a_s: that one has a kink at alpha = 0
+and a step that carries alpha across the whole attached band (it happens from
+rest) sees no sign change at its ends.
+
+At a crossing the rates dg/dt under both regimes decide: a transversal
+crossing flips the regime. With the paper's defaults the plate force at
+alpha_stall (q A C_N4 = 1.28 qA, along -n) is larger than the lift it replaces
+(C_L = 0.82 at 15 deg), so near the peak of |alpha| the stalled side pushes
+alpha back down while the attached side pushes it up: a Filippov sliding mode
+on |alpha| = alpha_stall. Flipping the regime there gives an endless train of
+events at one instant (Zeno), which is the "grinding" SPEC §4 describes. The
+sliding motion is integrated as its own smooth segment with the convex
+combination lam F_attached + (1 - lam) F_stalled that keeps dg/dt = 0, until
+one of the two rates changes sign. A fixed-step RK4 of the hard switch chatters
+about the same path and converges to it at O(h).
+
+Guard events at an offset of `guard` U catch a restart that sits on the wrong
+side by round-off and then moves away (tangential touch). With the "paper"
+plate model the plate force also flips sign with v_perp (alpha through
++-180 deg, fluke sliding backward edge-on); that relay gets an event too.
 """
 
 from __future__ import annotations
@@ -62,7 +80,6 @@ DEFAULT_CONFIG = Path(__file__).resolve().parent.parent / "configs" / "paper.tom
 ATTACHED = "attached"
 STALLED = "stalled"
 
-_ARRAY_KEYS = ("mass", "length", "inertia", "area", "mass_centre", "hydro_centre", "C_N")
 
 
 def load_params(path=None, overrides=None) -> dict:
@@ -468,6 +485,16 @@ class ReferenceModel:
         is a Filippov sliding mode, integrated as its own smooth segment until
         one of the two rates changes sign.
 
+        ``method``: "DOP853" (default) or "RK45". The problem is not stiff (no
+        added mass), so LSODA's stiff machinery buys nothing, and SciPy's LSODA
+        dense output does not reproduce the step-end state exactly, so event
+        bracketing right after a restart on the switching surface can fail
+        (brentq "f(a) and f(b) must have different signs"). At rtol = 1e-8 the
+        two RK pairs cost the same; DOP853 is cheaper at tighter tolerances and
+        its 7th-order dense output locates the events accurately. A stall
+        excursion shorter than one step is invisible to any step-end event
+        test; ``max_step`` bounds that (at rtol <= 1e-8 none was missed here).
+
         ``y0``/``t_start`` (optional) start from another state and time instead
         of rest at t = 0; the run then covers [t_start, t_start + periods*T].
 
@@ -721,6 +748,9 @@ if __name__ == "__main__":
     print(f"mean u1 (x(T)/T) = {r['mean_u1']:.6f} m/s")
     print(f"last-period mean speed = {r['period_mean_speeds'][-1]:.6f} m/s")
     print("torque amplitudes (last period) =", np.array2string(r["torque_amplitudes"], precision=5))
-    print(f"RHS evaluations = {r['nfev']}  switches = {r['n_switches']}  guard = {r['n_guard']}"
-          f"  plate flips = {r['n_plate_flips']}  segments = {r['n_segments']}")
+    print(f"RHS evaluations (solve_ivp nfev) = {r['nfev']}; dynamics solves incl. sliding"
+          f" events = {r['n_rhs']}")
+    print(f"stall switches = {r['n_switches']}  sliding episodes = {r['n_slide_enter']}"
+          f" ({r['slide_time']:.3f} s)  guard = {r['n_guard']}  plate flips = {r['n_plate_flips']}"
+          f"  segments = {r['n_segments']}")
     print(f"integration wall time = {r['integration_time']:.3f} s (total {r['wall_time']:.3f} s)")

@@ -206,7 +206,24 @@ PYBIND11_MODULE(_core, m) {
              g.velocities(qv.data(), uv.data(), pv.data(), out.data());
              return to_array(out, {g.points, 2});
            },
-           py::arg("q"), py::arg("u"), py::arg("p"));
+           py::arg("q"), py::arg("u"), py::arg("p"))
+      .def("kinematics_sc",
+           [](const GeneratedModel& g, const Array& q, const Array& u, const Array& p) {
+             auto qv = vec(q, g.coords, "q"), uv = vec(u, g.coords, "u"), pv = vec(p, g.params, "p");
+             std::vector<double> sc(2 * g.links), vh(2 * g.links);
+             g.kinematics_sc(qv.data(), uv.data(), pv.data(), sc.data(), vh.data());
+             return py::make_tuple(to_array(sc, {g.links, 2}), to_array(vh, {g.links, 2}));
+           },
+           py::arg("q"), py::arg("u"), py::arg("p"))
+      .def("mass_forcing_sc",
+           [](const GeneratedModel& g, const Array& sc, const Array& u, const Array& p, const Array& loads) {
+             auto sv = vec(sc, 2 * g.links, "sc"), uv = vec(u, g.coords, "u"), pv = vec(p, g.params, "p"),
+                  lv = vec(loads, g.loads, "loads");
+             std::vector<double> M(g.coords * g.coords), F(g.coords);
+             g.mass_forcing_sc(sv.data(), uv.data(), pv.data(), lv.data(), M.data(), F.data());
+             return py::make_tuple(to_array(M, {g.coords, g.coords}), to_array(F, {g.coords}));
+           },
+           py::arg("sc"), py::arg("u"), py::arg("p"), py::arg("loads"));
   m.def("generated_model", &generated_model, py::return_value_policy::reference, py::arg("links"));
 
   py::class_<RobotParams>(m, "RobotParams")

@@ -270,7 +270,31 @@ def test_generated_files_carry_banner_and_consistent_manifest(n):
         "forcing_velocity",
         "positions",
         "velocities",
+        "kinematics_sc",
+        "mass_forcing_sc",
     }
+
+
+@pytest.mark.parametrize("n", NS)
+def test_fused_kernels_equal_the_separate_functions(core, n):
+    """kinematics_sc / mass_forcing_sc (the RHS's kernels) against mass_matrix, forcing and
+    velocities, which are checked against SymPy above."""
+    g = core.generated_model(n)
+    rng = np.random.default_rng(100 + n)
+    hydro = [g.point_names.index("O1")] + [g.point_names.index(f"H{i}") for i in range(2, n + 1)]
+    for _ in range(20):
+        q = rng.uniform(-np.pi, np.pi, n + 2)
+        u = rng.uniform(-3, 3, n + 2)
+        p = rng.uniform(0.1, 1.0, 5 * n)
+        loads = rng.uniform(-5, 5, 4 * n - 1)
+        sc, vh = g.kinematics_sc(q, u, p)
+        phi = np.cumsum(q[2:])
+        np.testing.assert_allclose(sc[:, 0], np.sin(phi), rtol=0, atol=1e-15)
+        np.testing.assert_allclose(sc[:, 1], np.cos(phi), rtol=0, atol=1e-15)
+        np.testing.assert_allclose(vh, g.velocities(q, u, p)[hydro], rtol=1e-13, atol=1e-13)
+        M, F = g.mass_forcing_sc(sc.ravel(), u, p, loads)
+        np.testing.assert_allclose(M, g.mass_matrix(q, p), rtol=1e-13, atol=1e-13)
+        np.testing.assert_allclose(F, g.forcing(q, u, p, loads), rtol=1e-12, atol=1e-12)
 
 
 def test_definition_hash_and_names():

@@ -505,7 +505,7 @@ def test_torque_driven_solves_kane_equations(robot, vac_robot):
             for regime in ("auto", "lift", "plate"):
                 e = d.torque_driven(np.r_[q, u], tau, regime)
                 M = r.model.mass_matrix(q, r.p)
-                np.testing.assert_allclose(e["mass_matrix"], M, rtol=0, atol=0)
+                np.testing.assert_allclose(e["mass_matrix"], M, rtol=1e-14, atol=1e-16)  # fused kernel: same M, other rounding
                 np.testing.assert_array_equal(e["loads"][12:], tau)
                 F = r.model.forcing(q, u, r.p, e["loads"])
                 np.testing.assert_allclose(M @ e["udot"], F, rtol=0, atol=1e-12 * np.abs(F).max())
