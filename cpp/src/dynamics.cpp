@@ -24,10 +24,22 @@ Dynamics::Dynamics(const Robot& robot) : robot_(robot), model_(robot.model()), n
   ddtheta_.assign(n_ - 1, 0.0);
   b_.assign(nu, 0.0);
   drag_force_.assign(2 * n_, 0.0);
+  const RobotParams& r = robot.robot();
+  arm_.assign(n_, 0.0);
+  arm_[0] = 0.5 * r.length[0];
+  for (int k = 1; k < n_ - 1; ++k) arm_[k] = r.length[k];
+  arm_[n_ - 1] = r.hydro_centre[n_ - 1] * r.length[n_ - 1];
+  cos_stall_ = std::cos(robot.hydro().alpha_stall);
+  sin_stall_ = std::sin(robot.hydro().alpha_stall);
 }
 
 void Dynamics::set_prescribed_state(double t, const double* y, const FourierGait& gait) {
-  gait.eval(t, theta_.data(), dtheta_.data(), ddtheta_.data());
+  // The integrator evaluates the RHS and the root functions at the same t.
+  if (t != gait_t_ || &gait != gait_cached_) {
+    gait.eval(t, theta_.data(), dtheta_.data(), ddtheta_.data());
+    gait_t_ = t;
+    gait_cached_ = &gait;
+  }
   q_[0] = y[0];
   q_[1] = y[1];
   q_[2] = y[2];
@@ -160,10 +172,27 @@ void Dynamics::torque_driven(const double* y, const double* tau, hydro::Regime r
 }
 
 void Dynamics::switching_functions(double* g) const {
-  const double ca = std::cos(robot_.hydro().alpha_stall), sa = std::sin(robot_.hydro().alpha_stall);
+  const double ca = cos_stall_, sa = sin_stall_;
   g[0] = fluke_v_perp_ * ca - fluke_v_par_ * sa;
   g[1] = fluke_v_perp_ * ca + fluke_v_par_ * sa;
   g[2] = fluke_v_perp_;
+}
+
+void Dynamics::switching_rates(double* gdot) const {
+  double ax = udot_[0], ay = udot_[1];
+  for (int k = 0; k < n_; ++k) {
+    const double s = sc_[2 * k], c = sc_[2 * k + 1];  // e_k = (c, s), n_k = (-s, c)
+    const double w = u_[2 + k], wd = udot_[2 + k], l = arm_[k];
+    ax -= l * (wd * -s - w * w * c);
+    ay -= l * (wd * c - w * w * s);
+  }
+  const double s = sc_[2 * n_ - 2], c = sc_[2 * n_ - 1], w = u_[n_ + 1];
+  const double dvn = -s * ax + c * ay - w * fluke_v_par_;   // d/dt (v . n_N)
+  const double dvp = c * ax + s * ay + w * fluke_v_perp_;   // d/dt (v . e_N)
+  const double ca = cos_stall_, sa = sin_stall_;
+  gdot[0] = dvn * ca - dvp * sa;
+  gdot[1] = dvn * ca + dvp * sa;
+  gdot[2] = dvn;
 }
 
 void Dynamics::stall_functions_prescribed(double t, const double* y, const FourierGait& gait, double* g) {

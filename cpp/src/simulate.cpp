@@ -79,14 +79,12 @@ struct System {
   R regime = R::Lift;
   int surface = 0;  // while sliding (regime == Blend)
   double gdot_a = 0.0, gdot_b = 0.0;
-  std::vector<double> tau_in, scratch, f_a, f_b, y_shift;
+  std::vector<double> tau_in, scratch, f_a, f_b;
   int n;
 
   // Baumgarte-style pull back onto the surface while sliding (1/s): keeps
   // integration error from drifting the state off g = 0.
   static constexpr double kSlideStabilization = 200.0;
-  // Step of the central difference for dg/dt along a branch's flow (s).
-  static constexpr double kGdotStep = 1e-6;
 
   System(const Robot& robot, const FourierGait& g, const SimOptions& o, const TorqueTable* tt)
       : dyn(robot), gait(g), opt(o), table(tt), tau_in(robot.links() - 1, 0.0) {
@@ -94,7 +92,6 @@ struct System {
     scratch.resize(n);
     f_a.resize(n);
     f_b.resize(n);
-    y_shift.resize(n);
   }
 
   int size() const { return n; }
@@ -115,37 +112,37 @@ struct System {
       dyn.stall_functions_torque(y, g);
   }
 
-  // dg_k/dt along the flow f at (t, y), central difference.
-  double gdot(double t, const double* y, const double* f, int k) {
-    double gp[3], gm[3];
-    const double h = kGdotStep;
-    for (int i = 0; i < n; ++i) y_shift[i] = y[i] + h * f[i];
-    stall(t + h, y_shift.data(), gp);
-    for (int i = 0; i < n; ++i) y_shift[i] = y[i] - h * f[i];
-    stall(t - h, y_shift.data(), gm);
-    return (gp[k] - gm[k]) / (2 * h);
-  }
-
-  // dg_k/dt of both branches bordering surface k (fills f_a, f_b).
+  // dg_k/dt under both branches bordering surface k (fills f_a, f_b) and g_k.
+  double g_now = 0.0;
   void branch_rates(double t, const double* y, int k) {
+    double rate[3], g[3];
     eval(t, y, kSurface[k].a, f_a.data());
+    dyn.switching_rates(rate);
+    gdot_a = rate[k];
     eval(t, y, kSurface[k].b, f_b.data());
-    gdot_a = gdot(t, y, f_a.data(), k);
-    gdot_b = gdot(t, y, f_b.data(), k);
+    dyn.switching_rates(rate);
+    gdot_b = rate[k];
+    dyn.switching_functions(g);
+    g_now = g[k];
   }
 
-  // Returns false when the derivative is not finite.
-  bool rhs(double t, const double* y, double* ydot) {
+  // Returns false when the derivative is not finite.  While sliding, the
+  // derivative is the blend of the two branches' (exact: affine in the fluke
+  // force); outputs = true also leaves the blended loads and torques in dyn.
+  bool rhs(double t, const double* y, double* ydot, bool outputs = false) {
     if (regime != R::Blend) {
       eval(t, y, regime, ydot);
     } else {
       branch_rates(t, y, surface);
-      double g[3];
-      stall(t, y, g);
       const double denom = gdot_a - gdot_b;
-      const double w = denom != 0.0 ? (-kSlideStabilization * g[surface] - gdot_b) / denom : 0.5;
-      dyn.set_blend({kSurface[surface].a, kSurface[surface].b, std::min(1.0, std::max(0.0, w))});
-      eval(t, y, R::Blend, ydot);
+      double w = denom != 0.0 ? (-kSlideStabilization * g_now - gdot_b) / denom : 0.5;
+      w = std::min(1.0, std::max(0.0, w));
+      if (outputs) {
+        dyn.set_blend({kSurface[surface].a, kSurface[surface].b, w});
+        eval(t, y, R::Blend, ydot);
+      } else {
+        for (int i = 0; i < n; ++i) ydot[i] = w * f_a[i] + (1.0 - w) * f_b[i];
+      }
     }
     for (int i = 0; i < n; ++i)
       if (!std::isfinite(ydot[i])) return false;
@@ -209,7 +206,7 @@ struct Recorder {
   Recorder(SimResult& res, double keep) : r(res), keep_from(keep) {}
 
   void sample(System& sys, double t, const double* y) {
-    sys.rhs(t, y, sys.scratch.data());
+    sys.rhs(t, y, sys.scratch.data(), true);
     const Dynamics& d = sys.dyn;
     const int n = d.links();
     r.t.push_back(t);

@@ -3,6 +3,7 @@
 // evaluation allocates nothing.  Not thread-safe; use one per thread.
 #pragma once
 
+#include <limits>
 #include <vector>
 
 #include "robodolphin/gait.hpp"
@@ -36,6 +37,11 @@ class Dynamics {
   // Signed functions instead of |alpha| - alpha_stall, because that one dips
   // through zero twice inside one step as alpha sweeps across 0.
   void switching_functions(double* g) const;
+  // Their time derivatives along the motion of the last evaluation (uses its
+  // u'): from the fluke hydrodynamic centre's acceleration
+  //   a_H = (u_1', u_2') - sum_k l_k (phi_k'' n_k - phi_k'^2 e_k),
+  // l_1 = L_1/2, l_k = L_k (tail), l_N = h_N L_N.
+  void switching_rates(double* gdot) const;
   void stall_functions_prescribed(double t, const double* y, const FourierGait& gait, double* g);
   void stall_functions_torque(const double* y, double* g);
 
@@ -70,6 +76,10 @@ class Dynamics {
   // sc_: sin/cos of the absolute angles; vh_: velocities of O1, H2..HN.
   std::vector<double> q_, u_, udot_, tau_, loads_, M_, F_, sc_, vh_, theta_, dtheta_, ddtheta_, b_;
   std::vector<double> drag_force_;  // per link, the drag share of R_i (for drag_power)
+  std::vector<double> arm_;         // l_k of switching_rates
+  double cos_stall_ = 1.0, sin_stall_ = 0.0;
+  double gait_t_ = std::numeric_limits<double>::quiet_NaN();  // time of the cached gait values
+  const FourierGait* gait_cached_ = nullptr;
   double alpha_ = 0.0;
   int branch_ = 0;
   hydro::BlendSpec blend_;
