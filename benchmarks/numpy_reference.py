@@ -734,6 +734,53 @@ def benchmark(periods=60, method="DOP853", rtol=1e-8, atol=1e-10, config=None):
     return model.simulate(gait, periods, omega, rtol=rtol, atol=atol, method=method)
 
 
+# --------------------------------------------------------------------------- helpers
+# (benchmarks/run.py and tests/test_benchmarks.py use these to feed the
+# reference the project's fitted gait; they add no physics.)
+
+def gait_callable(fourier_gait):
+    """Adapt an object with .theta(t), .theta_dot(t), .theta_ddot(t) (e.g. the
+    project's fitted ``robodolphin.gait.FourierGait``) to the reference's
+    ``gait(t) -> (theta, theta_dot, theta_ddot)`` callable."""
+    g = fourier_gait
+
+    def gait(t):
+        return (np.asarray(g.theta(t), dtype=float), np.asarray(g.theta_dot(t), dtype=float),
+                np.asarray(g.theta_ddot(t), dtype=float))
+
+    return gait
+
+
+# Guard offsets tried in turn by simulate_retrying_guard. With the fitted
+# default gait the fluke passes alpha = -(180 - alpha_stall) (a backward zero
+# of g_up) while stalled early in the first period; simulate() then restarts
+# exactly on the guard event's zero, and whether SciPy re-detects that event
+# at the restart time (an endless zero-length loop ending in "no progress")
+# depends on the round-off sign of the guard function there, so on the guard
+# offset: about half the offsets fail at t = 0.0721 s (1e-9, the default,
+# does). The results of the offsets that pass agree to ~1e-9 relative.
+GUARD_RETRIES = (1e-9, 3e-9, 1.5e-9, 2.5e-9, 4e-9, 1.2e-8, 5e-10)
+
+
+def simulate_retrying_guard(model, gait, periods, omega, guards=GUARD_RETRIES, **kwargs):
+    """``model.simulate`` with the first guard offset of ``guards`` that does not
+    stall with "no progress" (see GUARD_RETRIES). Returns (result, info); info
+    lists the guards tried and the one used. Other errors propagate."""
+    tried = []
+    last = None
+    for guard in guards:
+        try:
+            res = model.simulate(gait, periods, omega, guard=guard, **kwargs)
+        except RuntimeError as e:
+            if "no progress" not in str(e):
+                raise
+            tried.append({"guard": guard, "error": str(e)})
+            last = e
+            continue
+        return res, {"guard": guard, "failed_guards": tried}
+    raise RuntimeError(f"every guard offset failed; last: {last}")
+
+
 if __name__ == "__main__":
     import argparse
 

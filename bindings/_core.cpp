@@ -419,20 +419,25 @@ PYBIND11_MODULE(_core, m) {
         }
         return steady_dict(r);
       },
-      py::arg("robot"), py::arg("gait"), py::arg("guess") = py::none(), py::arg("rtol") = 1e-10,
-      py::arg("atol") = 1e-12, py::arg("newton_start") = 3e-3, py::arg("tol") = 1e-8, py::arg("max_newton") = 25,
+      py::arg("robot"), py::arg("gait"), py::arg("guess") = py::none(), py::arg("rtol") = 1e-9,
+      py::arg("atol") = 1e-11, py::arg("newton_start") = 3e-3, py::arg("tol") = 1e-8, py::arg("max_newton") = 25,
       py::arg("fd_step") = 1e-6, py::arg("fallback_periods") = 240, py::arg("samples_per_period") = 100);
 
   m.def(
       "sweep",
       [](const Robot& robot, const FourierGait& base, const Array& k_amp, const Array& psi, bool steady,
          bool from_rest, double from_rest_periods, double rtol, double atol, double steady_rtol, double steady_atol,
-         double steady_tol, int threads) {
+         double steady_tol, int threads, py::object chain) {
         if (base.joints() != robot.links() - 1) throw std::invalid_argument("gait joint count does not match the robot");
         if (k_amp.size() != psi.size()) throw std::invalid_argument("k_amp and psi need the same length");
         if (!(from_rest_periods > 0)) throw std::invalid_argument("from_rest_periods must be > 0");
         std::vector<SweepPoint> pts(k_amp.size());
-        for (py::ssize_t i = 0; i < k_amp.size(); ++i) pts[i] = {k_amp.data()[i], psi.data()[i]};
+        for (py::ssize_t i = 0; i < k_amp.size(); ++i) pts[i] = {k_amp.data()[i], psi.data()[i], -1};
+        if (!chain.is_none()) {
+          auto c = chain.cast<py::array_t<long, py::array::c_style | py::array::forcecast>>();
+          if (c.size() != k_amp.size()) throw std::invalid_argument("chain needs one id per point");
+          for (py::ssize_t i = 0; i < c.size(); ++i) pts[i].chain = c.data()[i];
+        }
         SweepOptions o;
         o.steady = steady;
         o.from_rest = from_rest;
@@ -465,8 +470,8 @@ PYBIND11_MODULE(_core, m) {
       },
       py::arg("robot"), py::arg("base_gait"), py::arg("k_amp"), py::arg("psi"), py::arg("steady") = true,
       py::arg("from_rest") = true, py::arg("from_rest_periods") = 60.0, py::arg("rtol") = 1e-8,
-      py::arg("atol") = 1e-10, py::arg("steady_rtol") = 1e-10, py::arg("steady_atol") = 1e-12,
-      py::arg("steady_tol") = 1e-8, py::arg("threads") = 1);
+      py::arg("atol") = 1e-10, py::arg("steady_rtol") = 1e-9, py::arg("steady_atol") = 1e-11,
+      py::arg("steady_tol") = 1e-8, py::arg("threads") = 1, py::arg("chain") = py::none());
 
   m.def(
       "simulate",

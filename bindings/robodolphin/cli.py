@@ -106,7 +106,10 @@ def _ranges(p: argparse.ArgumentParser, k_default: str | None, psi_default: str)
     p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="threads (or Dask workers)")
     p.add_argument("--backend", choices=("threads", "dask"), default="threads")
     p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler address (default: a LocalCluster)")
-    p.add_argument("--chunk", type=int, default=None, help="points per chunk (resume granularity)")
+    p.add_argument("--chunk", type=int, default=None,
+                   help="points per chunk: the unit of resume and of Dask work (default: one grid row)")
+    p.add_argument("--only-objective", action="store_true",
+                   help="compute only the --objective speed (faster; the other column is left empty)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
 
 
@@ -220,14 +223,14 @@ def cmd_simulate(args, argv) -> int:
 
 # --- sweep / optimize -------------------------------------------------------------
 
-def _sweep_rows(args, cfg, argv, k_vals, p_vals, out, label="sweep"):
-    settings = _sweep.settings_from_config(cfg, args.objective)
+def _sweep_rows(args, cfg, argv, k_vals, p_vals, out, label="sweep", stats=None):
+    settings = _sweep.settings_from_config(cfg, args.objective, both=not args.only_objective, chunk=args.chunk)
     pts = _sweep.grid_points(k_vals, p_vals)
     meta = {"provenance": provenance(cfg, argv), "k_amp": list(k_vals), "psi_deg": list(p_vals)}
     rows = _sweep.run_sweep(
-        cfg, pts, settings, jobs=args.jobs, out_dir=out, chunk=args.chunk,
+        cfg, pts, settings, jobs=args.jobs, out_dir=out,
         progress=not args.no_progress, backend=args.backend, scheduler=args.scheduler,
-        meta_extra=meta, label=label,
+        meta_extra=meta, label=label, stats=stats,
     )
     return rows, settings
 
@@ -245,7 +248,8 @@ def cmd_sweep(args, argv) -> int:
     p_vals = _sweep.parse_range(args.psi_deg, "--psi-deg")
     out = _out(args)
     t0 = time.perf_counter()
-    rows, _ = _sweep_rows(args, cfg, argv, k_vals, p_vals, out)
+    stats: dict = {}
+    rows, _ = _sweep_rows(args, cfg, argv, k_vals, p_vals, out, stats=stats)
     wall = time.perf_counter() - t0
     best = _best(rows, args.objective)
     failed = sum(r["status"] in ("failed", "error") for r in rows)
@@ -253,6 +257,7 @@ def cmd_sweep(args, argv) -> int:
         figures.speed_map(rows, os.path.join(out, "speed_map.png"), args.objective)
     s = {
         "points": len(rows), "failed": failed, "objective": args.objective, "wall_time_s": wall,
+        "computed": stats.get("computed"), "resumed": stats.get("resumed"), "backend": args.backend,
         "best": None if best is None else {
             "k_amp": best["k_amp"], "psi_deg": best["psi_deg"],
             "speed": _sweep.objective_value(best, args.objective),
@@ -293,9 +298,10 @@ def cmd_optimize(args, argv) -> int:
 
 
 def ks_study(cfg: dict, ks_values, psi_vals, k_count: int, objective: str, jobs: int, out: str | None,
-             progress: bool, backend: str = "threads", scheduler: str | None = None, argv=None) -> list[dict]:
+             progress: bool, backend: str = "threads", scheduler: str | None = None,
+             settings: "_sweep.SweepSettings | None" = None) -> list[dict]:
     """For each k_s: sweep k_amp in [0, k_s] x psi, refine; and amplitude scaling alone."""
-    settings = _sweep.settings_from_config(cfg, objective)
+    settings = settings or _sweep.settings_from_config(cfg, objective)
     rows = []
     for i, ks in enumerate(ks_values):
         k_vals = np.linspace(0.0, ks, k_count)
@@ -330,8 +336,9 @@ def cmd_ks_study(args, argv) -> int:
     if args.k_amp_count < 2:
         raise _config.ConfigError(f"--k-amp-count must be >= 2, got {args.k_amp_count}")
     out = _out(args)
+    settings = _sweep.settings_from_config(cfg, args.objective, both=not args.only_objective, chunk=args.chunk)
     rows = ks_study(cfg, ks_values, p_vals, args.k_amp_count, args.objective, args.jobs, out,
-                    not args.no_progress, args.backend, args.scheduler, argv)
+                    not args.no_progress, args.backend, args.scheduler, settings)
     if out:
         with open(os.path.join(out, "ks_study.csv"), "w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=list(rows[0]))

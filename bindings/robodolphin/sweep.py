@@ -72,17 +72,26 @@ class SweepSettings:
     from_rest_periods: float = 60.0
     rtol: float = 1e-8
     atol: float = 1e-10
-    steady_rtol: float = 1e-10
-    steady_atol: float = 1e-12
+    steady_rtol: float = 1e-9
+    steady_atol: float = 1e-11
     steady_tol: float = 1e-8
+    # Points per chunk: the unit of resume and of Dask work.  In steady-only
+    # sweeps each run of equal k_amp inside a chunk is a warm-start chain, so
+    # the chunking is part of what defines the numbers (never the thread count).
+    # 0: one grid row (the points sharing the first k_amp), within [8, 256].
+    chunk: int = 0
 
     def as_dict(self) -> dict:
         return dict(self.__dict__)
 
 
-def settings_from_config(cfg: dict, objective: str = "steady", both: bool = True) -> SweepSettings:
+def settings_from_config(cfg: dict, objective: str = "steady", both: bool = True,
+                         chunk: int | None = None) -> SweepSettings:
+    """Both objectives by default; both=False computes only the chosen one."""
     if objective not in OBJECTIVES:
         raise _config.ConfigError(f"objective must be one of {', '.join(OBJECTIVES)}, got {objective!r}")
+    if chunk is not None and not 0 <= chunk <= 100000:
+        raise _config.ConfigError(f"--chunk must be in [0, 100000] (0: one grid row), got {chunk}")
     s = cfg["sim"]
     return SweepSettings(
         steady=both or objective == "steady",
@@ -90,7 +99,27 @@ def settings_from_config(cfg: dict, objective: str = "steady", both: bool = True
         from_rest_periods=float(s["periods"]),
         rtol=float(s["rtol"]),
         atol=float(s["atol"]),
+        chunk=chunk or SweepSettings.chunk,
     )
+
+
+def row_length(points: Sequence[tuple[float, float]]) -> int:
+    """Points sharing the first k_amp (a grid row), clamped to [8, 256]."""
+    n = 1
+    while n < len(points) and points[n][0] == points[0][0]:
+        n += 1
+    return min(256, max(8, n))
+
+
+def chain_ids(points: Sequence[tuple[float, float]], first_index: int) -> list[int]:
+    """Warm-start chains of one chunk: each run of equal k_amp, named by the
+    grid index of its first point."""
+    ids, start = [], first_index
+    for j, p in enumerate(points):
+        if j > 0 and p[0] != points[j - 1][0]:
+            start = first_index + j
+        ids.append(start)
+    return ids
 
 
 def _row(rec: dict, total_mass: float) -> dict:
@@ -122,19 +151,26 @@ def _row(rec: dict, total_mass: float) -> dict:
 
 
 def evaluate_points(
-    robot, base_gait, points: Sequence[tuple[float, float]], settings: SweepSettings, threads: int = 1
+    robot, base_gait, points: Sequence[tuple[float, float]], settings: SweepSettings, threads: int = 1,
+    chains: Sequence[int] | None = None,
 ) -> list[dict]:
-    """Compute the rows of the given (k_amp, psi_deg) points (C++, GIL released)."""
+    """Compute the rows of the given (k_amp, psi_deg) points (C++, GIL released).
+
+    chains: optional warm-start chain id per point (used in steady-only sweeps).
+    """
     if not points:
         return []
     k = np.array([p[0] for p in points], dtype=float)
     psi = np.radians([p[1] for p in points])
+    chain = None
+    if chains is not None and not settings.from_rest:
+        chain = np.asarray(chains, dtype=np.int64)
     recs = _core.sweep(
         robot, base_gait, k, psi,
         steady=settings.steady, from_rest=settings.from_rest,
         from_rest_periods=settings.from_rest_periods, rtol=settings.rtol, atol=settings.atol,
         steady_rtol=settings.steady_rtol, steady_atol=settings.steady_atol,
-        steady_tol=settings.steady_tol, threads=threads,
+        steady_tol=settings.steady_tol, threads=threads, chain=chain,
     )
     rows = [_row(r, robot.total_mass) for r in recs]
     # The row keeps the requested psi exactly (not radians round-tripped).
@@ -271,23 +307,35 @@ def run_sweep(
     scheduler: str | None = None,
     meta_extra: dict | None = None,
     label: str = "sweep",
+    stats: dict | None = None,
 ) -> list[dict]:
-    """Rows for every point, in point order.  With out_dir: resumable on disk."""
+    """Rows for every point, in point order.  With out_dir: resumable on disk.
+
+    stats, if given, receives ``computed`` (points computed by this call) and
+    ``resumed`` (points found finished in out_dir).
+    """
     if jobs < 1:
         raise _config.ConfigError(f"--jobs must be >= 1, got {jobs}")
     if backend not in ("threads", "dask"):
         raise _config.ConfigError(f"--backend must be threads or dask, got {backend!r}")
     robot = _config.robot(cfg)
     base = _config.core_gait(_config.base_gait(cfg))
-    chunk = chunk or max(8, 4 * jobs)
+    if chunk is not None and chunk != settings.chunk:
+        raise _config.ConfigError("chunk is part of the sweep settings: pass it via settings_from_config")
     store = None
     if out_dir is not None:
         meta = {"config": cfg, "settings": settings.as_dict(), **(meta_extra or {})}
         store = SweepStore(out_dir, json.loads(json.dumps(meta)))
-    todo = [p for p in points if store is None or not store.done(p)]
+    # Chunks are fixed on the whole grid (not on what is left), so a resumed
+    # sweep recomputes whole chunks with the same warm-start chains.
+    size = settings.chunk or row_length(points)
+    chunks = [(i, list(points[i : i + size])) for i in range(0, len(points), size)]
+    todo = [(i, c) for i, c in chunks if store is None or not all(store.done(p) for p in c)]
+    n_todo = sum(len(c) for _, c in todo)
+    if stats is not None:
+        stats.update(computed=n_todo, resumed=len(points) - n_todo)
     results: dict[tuple[str, str], dict] = {}
-    bar = Progress(len(points), label, progress, already=len(points) - len(todo))
-    chunks = [todo[i : i + chunk] for i in range(0, len(todo), chunk)]
+    bar = Progress(len(points), label, progress, already=len(points) - n_todo)
 
     def finished(rows):
         if store is not None:
@@ -297,12 +345,17 @@ def run_sweep(
         bar.update(len(rows))
 
     if backend == "threads":
-        for c in chunks:
-            finished(evaluate_points(robot, base, c, settings, threads=jobs))
+        # Several chunks per C++ call keep every thread busy; rows are stored per call.
+        per_call = 2 * jobs
+        for b in range(0, len(todo), per_call):
+            batch = todo[b : b + per_call]
+            pts = [p for _, c in batch for p in c]
+            ids = [cid for i, c in batch for cid in chain_ids(c, i)]
+            finished(evaluate_points(robot, base, pts, settings, threads=jobs, chains=ids))
     else:
         from . import distributed
 
-        distributed.run_chunks(cfg, chunks, settings, finished, scheduler=scheduler, workers=jobs)
+        distributed.run_chunks(cfg, todo, settings, finished, scheduler=scheduler, workers=jobs)
     if store is not None:
         return store.finish(points)
     return [results[_key(*p)] for p in points]

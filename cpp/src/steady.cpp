@@ -78,7 +78,7 @@ double fluke_amplitude(const FourierGait& gait, int grid) {
 }
 
 SteadyResult steady_state(const Robot& robot, const FourierGait& gait, const SteadyOptions& so,
-                          const std::vector<double>* guess) {
+                          const std::vector<double>* guess, const std::vector<double>* jacobian0) {
   SteadyResult out;
   PeriodMap pm(robot, gait, so);
   Eigen::Vector4d z = Eigen::Vector4d::Zero();
@@ -96,6 +96,7 @@ SteadyResult steady_state(const Robot& robot, const FourierGait& gait, const Ste
     // stricter start threshold.
     Eigen::Vector4d Pz = pm.map(z), R = Pz - z;
     double res = max_abs(R), start = so.newton_start;
+    Eigen::Matrix<double, 4, 4, Eigen::RowMajor> last_J = Eigen::Matrix4d::Zero();
     int flowed = 0, it = 0;
     while (res > so.tol) {
       // Flow at most kFlowChunk periods before trying Newton anyway: a cycle
@@ -114,7 +115,12 @@ SteadyResult steady_state(const Robot& robot, const FourierGait& gait, const Ste
       // the map nearly singular and a first step often overshoots, then
       // recovers); the best state is kept, and the Jacobian is rebuilt there
       // when two steps in a row end far above the best residual.
-      Eigen::Matrix4d J = jacobian(pm, z, R, so.fd_step);
+      Eigen::Matrix4d J;
+      if (jacobian0 && jacobian0->size() == 16 && it == 0) {
+        J = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(jacobian0->data());
+      } else {
+        J = jacobian(pm, z, R, so.fd_step);
+      }
       Eigen::Vector4d best_z = z, best_P = Pz;
       double best = res;
       int bad = 0;
@@ -164,6 +170,7 @@ SteadyResult steady_state(const Robot& robot, const FourierGait& gait, const Ste
         R = Pz - z;
         res = best;
       }
+      last_J = J;
       if (res <= so.tol || flowed >= so.fallback_periods) break;
       start /= 4;
       if (start < so.tol) start = so.tol;
@@ -177,6 +184,7 @@ SteadyResult steady_state(const Robot& robot, const FourierGait& gait, const Ste
                     std::to_string(flowed) + " periods of flow and " + std::to_string(it) + " Newton steps";
     }
     out.residual = res;
+    if (last_J.squaredNorm() > 0) out.jacobian.assign(last_J.data(), last_J.data() + 16);
     out.z.assign(z.data(), z.data() + kZ);
     // Cycle figures from one recorded period on the converged cycle.
     const SimResult c = pm.run(z.data(), 1.0, true, so.samples_per_period);
@@ -207,45 +215,77 @@ std::vector<SweepRecord> sweep(const Robot& robot, const FourierGait& base, cons
   if (opt.threads < 1 || opt.threads > 256)
     throw std::invalid_argument("threads must be in [1, 256], got " + std::to_string(opt.threads));
   std::vector<SweepRecord> out(points.size());
+  // Work units: a chain (points sharing a chain id, in the given order) or a
+  // single point.  Units are handed to threads dynamically; inside a unit the
+  // order is fixed, so the results are the same for any thread count.
+  std::vector<std::vector<std::size_t>> units;
+  {
+    std::vector<std::pair<long, std::size_t>> chained;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      if (points[i].chain < 0) units.push_back({i});
+      else chained.push_back({points[i].chain, i});
+    }
+    std::stable_sort(chained.begin(), chained.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (std::size_t j = 0; j < chained.size(); ++j) {
+      if (j == 0 || chained[j].first != chained[j - 1].first) units.emplace_back();
+      units.back().push_back(chained[j].second);
+    }
+  }
   std::atomic<std::size_t> next{0};
   std::atomic<int> done{0};
   auto work = [&]() {
     for (;;) {
-      const std::size_t i = next.fetch_add(1);
-      if (i >= points.size()) return;
-      const auto wall0 = std::chrono::steady_clock::now();
-      SweepRecord& rec = out[i];
-      rec.k_amp = points[i].k_amp;
-      rec.psi = points[i].psi;
-      rec.mean_speed_from_rest = std::numeric_limits<double>::quiet_NaN();
-      try {
-        const FourierGait g = base.with_fluke(rec.k_amp, rec.psi);
-        rec.fluke_amplitude = fluke_amplitude(g);
-        std::vector<double> guess;
-        if (opt.from_rest) {
-          SimOptions so = opt.sim;
-          so.periods = opt.from_rest_periods;
-          so.record = false;
-          so.y0.clear();
-          const SimResult r = simulate(robot, g, so);
-          rec.mean_speed_from_rest = r.mean_speed;
-          rec.torque_amplitude_from_rest = r.torque_amplitude;
-          rec.settle_time = r.settle_time;
-          guess.assign(r.y_end.begin() + 2, r.y_end.begin() + 6);
+      const std::size_t u = next.fetch_add(1);
+      if (u >= units.size()) return;
+      std::vector<double> chain_z, chain_J;  // the previous point's cycle in this chain
+      for (const std::size_t i : units[u]) {
+        const auto wall0 = std::chrono::steady_clock::now();
+        SweepRecord& rec = out[i];
+        rec.k_amp = points[i].k_amp;
+        rec.psi = points[i].psi;
+        rec.mean_speed_from_rest = std::numeric_limits<double>::quiet_NaN();
+        try {
+          const FourierGait g = base.with_fluke(rec.k_amp, rec.psi);
+          rec.fluke_amplitude = fluke_amplitude(g);
+          std::vector<double> guess;
+          if (opt.from_rest) {
+            SimOptions so = opt.sim;
+            so.periods = opt.from_rest_periods;
+            so.record = false;
+            so.y0.clear();
+            const SimResult r = simulate(robot, g, so);
+            rec.mean_speed_from_rest = r.mean_speed;
+            rec.torque_amplitude_from_rest = r.torque_amplitude;
+            rec.settle_time = r.settle_time;
+            guess.assign(r.y_end.begin() + 2, r.y_end.begin() + 6);
+          } else if (!chain_z.empty()) {
+            guess = chain_z;
+          }
+          if (opt.steady) {
+            rec.steady = steady_state(robot, g, opt.steady_options, guess.empty() ? nullptr : &guess,
+                                      chain_J.empty() || opt.from_rest ? nullptr : &chain_J);
+            if (rec.steady.status == SteadyStatus::Failed) {
+              rec.error = rec.steady.message;
+              chain_z.clear();
+              chain_J.clear();
+            } else {
+              chain_z = rec.steady.z;
+              chain_J = rec.steady.jacobian;
+            }
+          }
+        } catch (const std::exception& e) {
+          rec.error = e.what();
+          chain_z.clear();
+          chain_J.clear();
         }
-        if (opt.steady) {
-          rec.steady = steady_state(robot, g, opt.steady_options, guess.empty() ? nullptr : &guess);
-          if (rec.steady.status == SteadyStatus::Failed) rec.error = rec.steady.message;
-        }
-      } catch (const std::exception& e) {
-        rec.error = e.what();
+        rec.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+        const int d = ++done;
+        if (progress) progress(d);
       }
-      rec.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-      const int d = ++done;
-      if (progress) progress(d);
     }
   };
-  const int nt = std::min<int>(opt.threads, std::max<std::size_t>(1, points.size()));
+  const int nt = std::min<int>(opt.threads, std::max<std::size_t>(1, units.size()));
   std::vector<std::thread> pool;
   for (int t = 1; t < nt; ++t) pool.emplace_back(work);
   work();

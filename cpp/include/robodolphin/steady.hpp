@@ -11,7 +11,7 @@
 namespace robodolphin {
 
 struct SteadyOptions {
-  double rtol = 1e-10, atol = 1e-12;  // integration of the one-period map
+  double rtol = 1e-9, atol = 1e-11;   // integration of the one-period map (speed to ~2e-8 relative)
   double newton_start = 3e-3;         // follow the flow until |P(z) - z| is below this
   double tol = 1e-8;                  // max-norm of P(z) - z, z = (theta_1, u_1, u_2, u_3)
   int max_newton = 15;
@@ -32,17 +32,25 @@ struct SteadyResult {
   double mean_power = 0.0;               // cycle mean of sum tau_k theta_(k+1)', W
   double peak_alpha = 0.0;               // max |alpha| on the cycle, rad
   double residual = 0.0;
+  std::vector<double> jacobian;  // last 4x4 Jacobian of P(z) - z, row-major (warm starts)
   int iterations = 0;
   double periods_integrated = 0.0;
   long rhs_evals = 0;
 };
 
 // guess: optional (theta_1, u_1, u_2, u_3) to start from (warm start); default: rest.
+// jacobian: optional 4x4 row-major Jacobian to start Broyden from (e.g. a
+// neighbouring point's); without it a finite-difference one is built.
 SteadyResult steady_state(const Robot& robot, const FourierGait& gait, const SteadyOptions& options,
-                          const std::vector<double>* guess = nullptr);
+                          const std::vector<double>* guess = nullptr,
+                          const std::vector<double>* jacobian = nullptr);
 
 struct SweepPoint {
   double k_amp = 1.0, psi = 0.0;  // psi in rad
+  // Points of one chain run in order on one thread, each steady solve
+  // warm-started from the previous one's cycle (steady-only sweeps); chains
+  // are fixed by the caller, so the numbers do not depend on the thread count.
+  long chain = -1;                // -1: no warm start from another point
 };
 
 struct SweepOptions {
