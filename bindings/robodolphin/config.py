@@ -75,17 +75,11 @@ def set_value(cfg: dict, key: str, value: Any) -> None:
 
 
 def parse_literal(key: str, text: str) -> Any:
-    """A TOML literal (``1.5``, ``[0.3, 0.1]``, ``"sin"``, ``true``), or JSON."""
+    """A TOML literal (``1.5``, ``[0.3, 0.1]``, ``"sin"``, ``true``), or JSON (the gait's parser)."""
     try:
-        return tomllib.loads(f"v = {text}")["v"]
-    except tomllib.TOMLDecodeError:
-        pass
-    try:
-        return json.loads(text)
-    except ValueError:
-        raise ConfigError(
-            f"{key}: cannot parse {text!r} as a TOML/JSON literal (strings need quotes)"
-        ) from None
+        return _gait._parse_literal(key, text)
+    except ValueError as e:
+        raise ConfigError(str(e)) from None
 
 
 def apply_overrides(cfg: dict, overrides: Iterable[str]) -> dict:
