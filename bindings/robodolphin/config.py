@@ -128,7 +128,9 @@ def _numbers(key: str, value: Any, n: int | None) -> list[float]:
         raise ConfigError(f"{key} must be a list of numbers, got {value!r}")
     out = [_number(f"{key}[{i}]", v) for i, v in enumerate(value)]
     if n is not None and len(out) != n:
-        raise ConfigError(f"{key} must have one entry per link ({n}), got {len(out)}")
+        raise ConfigError(
+            f"{key} must have one entry per link: robot.mass gives {n} links, {key} has {len(out)}"
+        )
     return out
 
 

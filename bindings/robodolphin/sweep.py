@@ -196,21 +196,47 @@ def _fmt(v: Any) -> str:
     return str(v)
 
 
+def _repair_tail(path: str) -> None:
+    """Drop a last line cut off mid-write (no newline): it is not a finished row,
+    and the next append must start on a line of its own."""
+    with open(path, "rb+") as fh:
+        data = fh.read()
+        if data and not data.endswith(b"\n"):
+            fh.truncate(data.rfind(b"\n") + 1)
+
+
+_STATUSES = ("newton", "integration", "failed", "error", "ok")
+
+
 def read_rows(path: str) -> list[dict]:
+    """The finished rows of a sweep.csv; incomplete or malformed lines are skipped."""
     if not os.path.exists(path):
         return []
+    _repair_tail(path)
     rows = []
     with open(path, newline="") as fh:
-        for r in csv.DictReader(fh):
+        reader = csv.reader(fh)
+        header = next(reader, None)
+        if header != list(COLUMNS):
+            raise _config.ConfigError(f"{path} is not a sweep.csv of this version (unexpected header)")
+        for fields in reader:
+            if len(fields) != len(COLUMNS):
+                continue
+            r = dict(zip(COLUMNS, fields))
+            if r["status"] not in _STATUSES:
+                continue
             row: dict[str, Any] = {}
-            for c in COLUMNS:
-                v = r.get(c, "")
-                if c in ("status", "error"):
-                    row[c] = v
-                elif c == "newton_iterations":
-                    row[c] = int(v) if v else 0
-                else:
-                    row[c] = float(v) if v not in ("", None) else math.nan
+            try:
+                for c in COLUMNS:
+                    v = r[c]
+                    if c in ("status", "error"):
+                        row[c] = v
+                    elif c == "newton_iterations":
+                        row[c] = int(v) if v else 0
+                    else:
+                        row[c] = float(v) if v != "" else math.nan
+            except ValueError:
+                continue
             rows.append(row)
     return rows
 
