@@ -568,3 +568,21 @@ def test_dask_backend_equals_threads_and_resumes_after_kill(tmp_path, reference_
     assert all(ln in final_lines for ln in done_lines)
     # Every row was computed on a Dask worker; the numbers equal the threads backend's.
     assert_same_except_wall_time(csv_path, ref_dir / "sweep.csv")
+
+
+def test_dask_worker_dying_mid_chunk_loses_nothing(tmp_path, cfg_fast, monkeypatch):
+    """A worker that dies mid-chunk (fault injection: it computes one point and
+    exits) has its chunk redone by Dask; the sweep completes with the threads
+    backend's numbers and every chunk finished before is kept."""
+    from robodolphin import distributed
+
+    marker = tmp_path / "killed"
+    monkeypatch.setenv(distributed.KILL_ONCE_ENV, str(marker))
+    settings = sw.settings_from_config(cfg_fast, "steady", both=False, chunk=2)
+    pts = sw.grid_points([0.5, 1.0], [0.0, 20.0, 40.0, 60.0])
+    ref = sw.run_sweep(cfg_fast, pts, settings, jobs=1, progress=False)
+    rows = sw.run_sweep(cfg_fast, pts, settings, jobs=2, out_dir=str(tmp_path / "dask"), progress=False,
+                        backend="dask")
+    assert marker.exists(), "the fault was not injected: no worker died"
+    assert_rows_equal(rows, ref)
+    assert len(sw.read_rows(str(tmp_path / "dask" / "sweep.csv"))) == len(pts)

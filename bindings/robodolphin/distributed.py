@@ -17,7 +17,12 @@ from __future__ import annotations
 
 import functools
 import json
+import os
 from typing import Callable, Sequence
+
+# Fault injection for the tests: when set to a path, the first worker to start a
+# chunk after the first one computes one point, creates that file and dies.
+KILL_ONCE_ENV = "ROBODOLPHIN_TEST_KILL_WORKER_ONCE"
 
 
 @functools.lru_cache(maxsize=8)
@@ -34,7 +39,17 @@ def compute_chunk(cfg_json: str, first_index: int, chunk: Sequence[Sequence[floa
 
     robot, base = _model(cfg_json)
     points = [(float(k), float(p)) for k, p in chunk]
-    return _sweep.evaluate_points(robot, base, points, _sweep.SweepSettings(**settings), threads=1,
+    settings_ = _sweep.SweepSettings(**settings)
+    marker = os.environ.get(KILL_ONCE_ENV)
+    if marker and first_index > 0:
+        try:
+            os.close(os.open(marker, os.O_CREAT | os.O_EXCL | os.O_WRONLY))
+        except FileExistsError:
+            pass
+        else:
+            _sweep.evaluate_points(robot, base, points[:1], settings_, threads=1)
+            os._exit(1)  # dies mid-chunk, without a word to the scheduler
+    return _sweep.evaluate_points(robot, base, points, settings_, threads=1,
                                   chains=_sweep.chain_ids(points, first_index))
 
 
