@@ -370,6 +370,10 @@ def cmd_derive(args, argv) -> int:
 def cmd_gait(args, argv) -> int:
     from . import gait as _gait
 
+    # The same --config/--set as every other command: all keys are checked
+    # here; the gait itself reads the [robot], [wave] and [gait] ones.
+    _config.load_config(args.config, args.set)
+    args.set = [item for item in args.set if item.split(".", 1)[0].strip() in ("robot", "wave", "gait")]
     return _gait.gait_command(args)
 
 
