@@ -156,7 +156,19 @@ py::dict steady_dict(const SteadyResult& r) {
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "robodolphin compiled core (private; use the robodolphin package)";
-  py::register_exception<SimulationError>(m, "SimulationError", PyExc_RuntimeError);
+  // SimulationError carries the time reached as .t_reached (seconds).
+  // Leaked on purpose: it must outlive the module's teardown at interpreter exit.
+  static auto* sim_error = new py::exception<SimulationError>(m, "SimulationError", PyExc_RuntimeError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const SimulationError& e) {
+      const py::object cls = *sim_error;
+      py::object err = cls(e.what());
+      err.attr("t_reached") = e.t_reached;
+      PyErr_SetObject(cls.ptr(), err.ptr());
+    }
+  });
 
   m.def("available_models", &available_models);
 
@@ -269,8 +281,9 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("total_mass", &Robot::total_mass)
       .def_property_readonly("total_length", &Robot::total_length)
       .def_property_readonly("lift_slope", &Robot::lift_slope)
-      .def_property_readonly("robot", &Robot::robot)
-      .def_property_readonly("hydro", &Robot::hydro)
+      // Copies: the Robot is immutable (validated once); editing these changes nothing.
+      .def_property_readonly("robot", [](const Robot& r) { return r.robot(); })
+      .def_property_readonly("hydro", [](const Robot& r) { return r.hydro(); })
       .def_property_readonly("model", &Robot::model, py::return_value_policy::reference_internal);
 
   py::class_<FourierGait>(m, "FourierGait")

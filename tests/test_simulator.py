@@ -956,3 +956,58 @@ def test_save_round_trip(tmp_path, short_run):
     if "config" in files:
         with open(files["config"]) as fh:
             assert json.load(fh)["hydro"]["C_N"] == [0.5, 1.28, 1.28, 1.28]
+
+
+# --- regressions from the code review ------------------------------------------
+
+def test_run_ends_at_t_end_for_fractional_periods(cfg):
+    """The last stop is t0 + periods T even when the sample grid stops short of it."""
+    for periods, spp in ((2.4, 1), (0.4, 1), (2.5, 3)):
+        r = rd.simulate(cfg, periods=periods, samples_per_period=spp)
+        T = r.summary["period"]
+        assert r.t[-1] == pytest.approx(periods * T, rel=1e-12)
+        assert r.summary["mean_speed"] == pytest.approx(r.q[-1, 0] / (periods * T), rel=1e-12)
+        assert r.summary["y_end"][0] == r.q[-1, 0]
+
+
+def test_dynamics_gait_cache_is_per_profile_not_per_address(robot, fitted):
+    """Temporaries reuse addresses; the cached gait values must not leak across them."""
+    core = fitted[1]
+    y = np.array([0.0, 0.0, 0.05, 0.6, -0.03, 1.3])
+    d = _core.Dynamics(robot)
+    got = [d.prescribed(0.1, y, core.with_fluke(k, 0.0))["q"][-1] for k in (0.5, 1.0, 2.0)]
+    want = [_core.Dynamics(robot).prescribed(0.1, y, core.with_fluke(k, 0.0))["q"][-1] for k in (0.5, 1.0, 2.0)]
+    np.testing.assert_allclose(got, want, rtol=0, atol=0)
+    assert got[2] == pytest.approx(4 * got[0], rel=1e-12)
+
+
+def test_robot_parameters_cannot_be_mutated_from_python(robot):
+    rho, area = robot.hydro.rho, list(robot.robot.area)
+    h = robot.hydro
+    h.rho = float("nan")
+    r = robot.robot
+    r.area = [0.0] * len(area)
+    assert robot.hydro.rho == rho and list(robot.robot.area) == area
+
+
+def test_simulation_error_carries_the_time_reached(cfg, fitted):
+    with pytest.raises(rd.SimulationError) as info:
+        rd.simulate(cfg, gait=fitted[1].with_fluke(1e6, 0.0), periods=1)
+    assert 0 < info.value.t_reached < fitted[1].period
+    assert "t = " in str(info.value)
+
+
+def test_failed_steady_state_reports_no_cycle_figures(robot, fitted):
+    s = _core.steady_state(robot, fitted[1], tol=1e-17, max_newton=2, fallback_periods=5)
+    assert s["status"] == "failed" and "residual" in s["message"]
+    assert math.isnan(s["mean_speed"]) and math.isnan(s["mean_power"]) and s["torque_amplitude"] == []
+
+
+def test_result_pickles_and_copies(cfg):
+    import copy
+    import pickle
+
+    r = rd.simulate(cfg, periods=1)
+    for other in (pickle.loads(pickle.dumps(r)), copy.deepcopy(r)):
+        np.testing.assert_array_equal(other.tau, r.tau)
+        assert other.summary["mean_speed"] == r.summary["mean_speed"]

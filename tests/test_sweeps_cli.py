@@ -586,3 +586,14 @@ def test_dask_worker_dying_mid_chunk_loses_nothing(tmp_path, cfg_fast, monkeypat
     assert marker.exists(), "the fault was not injected: no worker died"
     assert_rows_equal(rows, ref)
     assert len(sw.read_rows(str(tmp_path / "dask" / "sweep.csv"))) == len(pts)
+
+
+def test_resume_with_another_grid_is_refused(tmp_path, cfg_fast):
+    """Rows of one grid must not be mixed into (or dropped for) another."""
+    settings = sw.settings_from_config(cfg_fast, "steady", both=False)
+    out = str(tmp_path / "sw")
+    sw.run_sweep(cfg_fast, sw.grid_points([1.0], [0.0, 15.0, 30.0]), settings, out_dir=out, progress=False)
+    before = (tmp_path / "sw" / "sweep.csv").read_text()
+    with pytest.raises(rd.ConfigError, match="grid"):
+        sw.run_sweep(cfg_fast, sw.grid_points([1.0], [0.0]), settings, out_dir=out, progress=False)
+    assert (tmp_path / "sw" / "sweep.csv").read_text() == before

@@ -160,15 +160,16 @@ def study_point(cfg: dict, k_amp: float, psi_deg: float, periods: float | None =
     if st["status"] != "failed":
         z = st["z"]
         cycle = simulate(cfg, robot=robot, gait=g, periods=1, samples_per_period=200, y0=[0.0, 0.0, *z])
-    speed = st["mean_speed"] if st["status"] != "failed" else math.nan
-    power = st["mean_power"] if st["status"] != "failed" else math.nan
+    ok = st["status"] != "failed"
+    speed = st["mean_speed"] if ok else math.nan
+    power = st["mean_power"] if ok else math.nan
     summary = {
         "k_amp": k_amp,
         "psi_deg": psi_deg,
         "steady_speed": speed,
         "mean_speed_from_rest": res.summary["mean_speed"],
         "periods": res.summary["duration"] / res.summary["period"],
-        "torque_amplitude": st["torque_amplitude"] if st["status"] != "failed" else res.summary["torque_amplitude"],
+        "torque_amplitude": st["torque_amplitude"] if ok else [math.nan] * (robot.links - 1),
         "torque_amplitude_from_rest_last_period": res.summary["torque_amplitude"],
         "settle_time_s": res.summary["settle_time"],
         "fluke_amplitude_deg": _gait.gait_summary(g)["fluke_amplitude_deg"],
@@ -177,7 +178,7 @@ def study_point(cfg: dict, k_amp: float, psi_deg: float, periods: float | None =
         "steady_status": st["status"],
         "steady_newton_iterations": st["iterations"],
         "steady_mean_u2": st["mean_u2"],
-        "steady_peak_alpha_deg": math.degrees(st["peak_alpha"]),
+        "steady_peak_alpha_deg": math.degrees(st["peak_alpha"]) if ok else math.nan,
         "period_s": res.summary["period"],
         "period_mean_speed": res.summary["period_mean_speed"],
         "rhs_evals": res.summary["rhs_evals"],
@@ -435,8 +436,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("report", help="the paper's study end to end: figures and report.md")
     _common(p)
-    p.add_argument("--quick", action="store_true", help="small grids (a smoke run)")
-    p.add_argument("--full", action="store_true", help="the paper's full grids (slower)")
+    size = p.add_mutually_exclusive_group()
+    size.add_argument("--quick", action="store_true", help="small grids (a smoke run)")
+    size.add_argument("--full", action="store_true", help="the paper's full grids (slower)")
     p.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=cmd_report)
@@ -450,8 +452,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as e:
         return int(e.code) if isinstance(e.code, int) else EXIT_USAGE
-    if hasattr(args, "jobs") and args.jobs is not None and args.jobs < 1:
-        print(f"robodolphin {args.command}: error: --jobs must be >= 1, got {args.jobs}", file=sys.stderr)
+    if hasattr(args, "jobs") and args.jobs is not None and not 1 <= args.jobs <= 256:
+        print(f"robodolphin {args.command}: error: --jobs must be in [1, 256], got {args.jobs}", file=sys.stderr)
         return EXIT_USAGE
     try:
         return args.func(args, argv)

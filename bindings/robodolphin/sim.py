@@ -37,6 +37,10 @@ class SimulationResult:
     config: dict | None = None
 
     def __getattr__(self, name):
+        # Only called for missing attributes; guard the fields themselves so
+        # copy and pickle (which probe before __init__ ran) work.
+        if name.startswith("__") or name in ("series", "summary", "point_names", "config"):
+            raise AttributeError(name)
         try:
             return self.series[name]
         except KeyError:

@@ -10,6 +10,7 @@ same command resumes and recomputes nothing already finished.
 from __future__ import annotations
 
 import csv
+import hashlib
 import json
 import math
 import os
@@ -124,9 +125,11 @@ def chain_ids(points: Sequence[tuple[float, float]], first_index: int) -> list[i
 
 def _row(rec: dict, total_mass: float) -> dict:
     st = rec["steady"] or {}
-    steady_speed = st.get("mean_speed", math.nan) if st and st.get("status") != "failed" else math.nan
-    taus = st.get("torque_amplitude") or rec["torque_amplitude_from_rest"] or []
-    power = st.get("mean_power", math.nan) if st else math.nan
+    ok = bool(st) and st.get("status") != "failed"
+    steady_speed = st["mean_speed"] if ok else math.nan
+    # Torques on the steady cycle; from the run's last period when only from-rest is computed.
+    taus = (st.get("torque_amplitude") or []) if st else (rec["torque_amplitude_from_rest"] or [])
+    power = st["mean_power"] if ok else math.nan
     speed_for_cot = steady_speed if st else rec["mean_speed_from_rest"]
     cot = power / (total_mass * G * abs(speed_for_cot)) if speed_for_cot and math.isfinite(power) else math.nan
     row = {
@@ -138,8 +141,8 @@ def _row(rec: dict, total_mass: float) -> dict:
         "mean_power_w": power,
         "cost_of_transport": cot,
         "settle_time_s": rec["settle_time"],
-        "mean_u2": st.get("mean_u2", math.nan) if st else math.nan,
-        "peak_alpha_deg": math.degrees(st["peak_alpha"]) if st else math.nan,
+        "mean_u2": st["mean_u2"] if ok else math.nan,
+        "peak_alpha_deg": math.degrees(st["peak_alpha"]) if ok else math.nan,
         "status": st["status"] if st else ("error" if rec["error"] else "ok"),
         "newton_iterations": st.get("iterations", 0) if st else 0,
         "wall_time_s": rec["wall_time"],
@@ -249,13 +252,13 @@ class SweepStore:
         os.makedirs(out_dir, exist_ok=True)
         self.csv = os.path.join(out_dir, "sweep.csv")
         self.meta_path = os.path.join(out_dir, "sweep.json")
-        fingerprint = {k: meta[k] for k in ("config", "settings")}
+        fingerprint = {k: meta[k] for k in ("config", "settings", "points")}
         if os.path.exists(self.meta_path):
             with open(self.meta_path) as fh:
                 old = json.load(fh)
-            if {k: old.get(k) for k in ("config", "settings")} != json.loads(json.dumps(fingerprint)):
+            if {k: old.get(k) for k in ("config", "settings", "points")} != json.loads(json.dumps(fingerprint)):
                 raise _config.ConfigError(
-                    f"--out {out_dir} holds a sweep with a different configuration or settings; "
+                    f"--out {out_dir} holds a sweep with a different configuration, settings or grid; "
                     "use a new directory (or delete sweep.json and sweep.csv)"
                 )
         else:
@@ -350,7 +353,8 @@ def run_sweep(
         raise _config.ConfigError("chunk is part of the sweep settings: pass it via settings_from_config")
     store = None
     if out_dir is not None:
-        meta = {"config": cfg, "settings": settings.as_dict(), **(meta_extra or {})}
+        grid = hashlib.sha256(repr([(float(k), float(p)) for k, p in points]).encode()).hexdigest()
+        meta = {"config": cfg, "settings": settings.as_dict(), "points": grid, **(meta_extra or {})}
         store = SweepStore(out_dir, json.loads(json.dumps(meta)))
     # Chunks are fixed on the whole grid (not on what is left), so a resumed
     # sweep recomputes whole chunks with the same warm-start chains.

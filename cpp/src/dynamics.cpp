@@ -35,10 +35,10 @@ Dynamics::Dynamics(const Robot& robot) : robot_(robot), model_(robot.model()), n
 
 void Dynamics::set_prescribed_state(double t, const double* y, const FourierGait& gait) {
   // The integrator evaluates the RHS and the root functions at the same t.
-  if (t != gait_t_ || &gait != gait_cached_) {
+  if (t != gait_t_ || gait.id() != gait_cached_) {
     gait.eval(t, theta_.data(), dtheta_.data(), ddtheta_.data());
     gait_t_ = t;
-    gait_cached_ = &gait;
+    gait_cached_ = gait.id();
   }
   q_[0] = y[0];
   q_[1] = y[1];

@@ -1,5 +1,6 @@
 #include "robodolphin/gait.hpp"
 
+#include <atomic>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -18,6 +19,8 @@ FourierGait::FourierGait(double omega, int harmonics, std::vector<double> coeffs
   for (double c : coeffs_)
     if (!std::isfinite(c)) throw std::invalid_argument("gait coefficients must be finite");
   joints_ = static_cast<int>(coeffs_.size() / width);
+  static std::atomic<unsigned long> next_id{1};
+  id_ = next_id++;
 }
 
 double FourierGait::period() const { return 2.0 * M_PI / omega_; }

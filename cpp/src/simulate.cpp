@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <sstream>
 
 #include <cvode/cvode.h>
@@ -241,25 +242,33 @@ std::vector<Stop> build_stops(const SimOptions& opt, double T) {
   const double t_end = opt.t0 + opt.periods * T;
   std::vector<Stop> stops;
   if (opt.sample_times.empty()) {
-    const long count = std::lround(opt.periods * opt.samples_per_period);
-    for (long i = 0; i <= count; ++i)
-      stops.push_back({opt.t0 + std::min(t_end - opt.t0, i * T / opt.samples_per_period), true, false});
+    const long count = static_cast<long>(std::floor(opt.periods * opt.samples_per_period + 1e-9));
+    for (long i = 0; i <= count; ++i) stops.push_back({opt.t0 + i * T / opt.samples_per_period, true, false});
   } else {
     for (double t : opt.sample_times) stops.push_back({t, true, false});
   }
   const long whole = static_cast<long>(std::floor(opt.periods + 1e-9));
   for (long k = 0; k <= whole; ++k) stops.push_back({opt.t0 + k * T, false, true});
-  std::sort(stops.begin(), stops.end(), [](const Stop& a, const Stop& b) { return a.t < b.t; });
+  // The run always ends at t_end (a sample there too on the default grid).
+  stops.push_back({t_end, opt.sample_times.empty(), false});
+  std::stable_sort(stops.begin(), stops.end(), [](const Stop& a, const Stop& b) { return a.t < b.t; });
+  // Merge coincident instants (within 1e-9 T), but never two requested samples.
+  // The merged stop keeps t_end, else a requested sample time, exactly.
   std::vector<Stop> merged;
   const double tol = 1e-9 * T;
+  const bool requested = !opt.sample_times.empty();
   for (const Stop& s : stops) {
-    if (!merged.empty() && std::fabs(merged.back().t - s.t) <= tol) {
-      merged.back().sample |= s.sample;
-      merged.back().boundary |= s.boundary;
-      if (s.sample) merged.back().t = s.t;
-    } else {
-      merged.push_back(s);
+    if (!merged.empty()) {
+      Stop& last = merged.back();
+      if (std::fabs(last.t - s.t) <= tol && !(requested && last.sample && s.sample)) {
+        if (s.t == t_end || last.t == t_end) last.t = t_end;
+        else if (requested && s.sample) last.t = s.t;
+        last.sample |= s.sample;
+        last.boundary |= s.boundary;
+        continue;
+      }
     }
+    merged.push_back(s);
   }
   return merged;
 }
@@ -438,6 +447,8 @@ class Cvode {
   SUNNonlinearSolver nls_ = nullptr;
 };
 
+constexpr long kMaxEventsPerStop = 20000;
+
 void run_cvode(System& sys, const SimOptions& opt, const std::vector<Stop>& stops,
                std::vector<double> y0, Recorder& rec, std::vector<double>& boundary_x, SimResult& res) {
   sys.regime = opt.locate_stall ? sys.regime_at(opt.t0, y0.data()) : hydro::Regime::Auto;
@@ -447,7 +458,15 @@ void run_cvode(System& sys, const SimOptions& opt, const std::vector<Stop>& stop
   for (const Stop& s : stops) {
     if (s.t > t) {
       int dir[System::kRoots] = {0, 0, 0};
+      long events = 0;
       while (cv.advance(s.t, t, dir)) {
+        // A chattering pattern that sliding does not capture would restart the
+        // solver without end: refuse it with the time reached.
+        if (++events > kMaxEventsPerStop)
+          throw SimulationError("more than " + std::to_string(kMaxEventsPerStop) +
+                                    " stall events before the next output time: the fluke force chatters at t = " +
+                                    std::to_string(t) + " s",
+                                t);
         const hydro::Regime next = sys.after_root(t, cv.y(), dir);
         if (next != sys.regime) ++res.stall_switches;
         if (res.switch_times.size() < 100000) {
@@ -570,8 +589,13 @@ void summarize(SimResult& r, const SimOptions& opt, const std::vector<double>& b
   const int nj = links - 1;
   r.torque_amplitude.assign(nj, 0.0);
   r.mean_power = 0.0;
-  if (r.samples == 0) return;
-  const double t_end = r.t.back(), t_from = t_end - T - 1e-9 * T;
+  const double t_end = opt.t0 + r.duration, t_from = t_end - T - 1e-9 * T;
+  if (r.samples == 0 || r.t.back() < t_end - 1e-9 * T || r.t.front() > t_from + 2e-9 * T) {
+    // The samples do not span the last period: no amplitude to report.
+    r.torque_amplitude.assign(nj, std::numeric_limits<double>::quiet_NaN());
+    r.mean_power = std::numeric_limits<double>::quiet_NaN();
+    return;
+  }
   std::vector<double> lo(nj, 1e300), hi(nj, -1e300);
   double energy = 0.0, span = 0.0;
   for (int s = 0; s < r.samples; ++s) {

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <thread>
 
@@ -97,6 +98,7 @@ SteadyResult steady_state(const Robot& robot, const FourierGait& gait, const Ste
     Eigen::Vector4d Pz = pm.map(z), R = Pz - z;
     double res = max_abs(R), start = so.newton_start;
     Eigen::Matrix<double, 4, 4, Eigen::RowMajor> last_J = Eigen::Matrix4d::Zero();
+    bool by_newton = false;
     int flowed = 0, it = 0;
     while (res > so.tol) {
       // Flow at most kFlowChunk periods before trying Newton anyway: a cycle
@@ -171,36 +173,37 @@ SteadyResult steady_state(const Robot& robot, const FourierGait& gait, const Ste
         res = best;
       }
       last_J = J;
+      if (res <= so.tol) by_newton = true;
       if (res <= so.tol || flowed >= so.fallback_periods) break;
       start /= 4;
       if (start < so.tol) start = so.tol;
     }
     out.iterations = it;
+    out.residual = res;
+    out.z.assign(z.data(), z.data() + kZ);
+    if (last_J.squaredNorm() > 0) out.jacobian.assign(last_J.data(), last_J.data() + 16);
     if (res <= so.tol) {
-      out.status = it > 0 ? SteadyStatus::Newton : SteadyStatus::Integration;
+      out.status = by_newton ? SteadyStatus::Newton : SteadyStatus::Integration;
+      // Cycle figures from one recorded period on the converged cycle.
+      const SimResult c = pm.run(z.data(), 1.0, true, so.samples_per_period);
+      out.mean_speed = c.mean_speed;
+      out.mean_u2 = c.y_end[1] / c.duration;  // y is cyclic: exact cycle average of u_2
+      double pk = 0.0;
+      for (int s = 0; s < c.samples; ++s) pk = std::max(pk, std::fabs(c.alpha[s]));
+      out.peak_alpha = pk;
+      out.torque_amplitude = c.torque_amplitude;
+      out.mean_power = c.mean_power;
     } else {
       out.status = SteadyStatus::Failed;
-      out.message = "no periodic steady state: residual " + std::to_string(res) + " after " +
-                    std::to_string(flowed) + " periods of flow and " + std::to_string(it) + " Newton steps";
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "no periodic steady state: residual %.3g after %d periods of flow and %d Newton steps",
+                    res, flowed, it);
+      out.message = buf;
     }
-    out.residual = res;
-    if (last_J.squaredNorm() > 0) out.jacobian.assign(last_J.data(), last_J.data() + 16);
-    out.z.assign(z.data(), z.data() + kZ);
-    // Cycle figures from one recorded period on the converged cycle.
-    const SimResult c = pm.run(z.data(), 1.0, true, so.samples_per_period);
-    out.mean_speed = c.mean_speed;
-    double u2 = 0.0, pk = 0.0;
-    for (int s = 0; s + 1 < c.samples; ++s) {
-      u2 += 0.5 * (c.u[s * (robot.links() + 2) + 1] + c.u[(s + 1) * (robot.links() + 2) + 1]) * (c.t[s + 1] - c.t[s]);
-      pk = std::max(pk, std::fabs(c.alpha[s]));
-    }
-    out.mean_u2 = u2 / c.duration;
-    out.peak_alpha = pk;
-    out.torque_amplitude = c.torque_amplitude;
-    out.mean_power = c.mean_power;
   } catch (const SimulationError& e) {
     out.status = SteadyStatus::Failed;
     out.message = e.what();
+    out.residual = std::numeric_limits<double>::quiet_NaN();
   }
   out.rhs_evals = pm.rhs_evals;
   out.periods_integrated = pm.periods;

@@ -79,7 +79,7 @@ class Dynamics {
   std::vector<double> arm_;         // l_k of switching_rates
   double cos_stall_ = 1.0, sin_stall_ = 0.0;
   double gait_t_ = std::numeric_limits<double>::quiet_NaN();  // time of the cached gait values
-  const FourierGait* gait_cached_ = nullptr;
+  unsigned long gait_cached_ = 0;  // FourierGait::id() of the cached values
   double alpha_ = 0.0;
   int branch_ = 0;
   hydro::BlendSpec blend_;

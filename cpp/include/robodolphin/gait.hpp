@@ -18,6 +18,9 @@ class FourierGait {
   double omega() const { return omega_; }
   double period() const;
   const std::vector<double>& coeffs() const { return coeffs_; }
+  // Unique per constructed profile (copies share it: same coefficients); lets
+  // a workspace cache evaluations without trusting object addresses.
+  unsigned long id() const { return id_; }
 
   // theta, theta_dot, theta_ddot of every joint at time t (arrays of joints()).
   // cos/sin(k w t) by the angle-addition recurrence: one sin/cos pair per call.
@@ -36,6 +39,7 @@ class FourierGait {
   int harmonics_;
   int joints_;
   std::vector<double> coeffs_;
+  unsigned long id_;
 };
 
 }  // namespace robodolphin

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -25,12 +26,14 @@ enum class SteadyStatus { Newton = 0, Integration = 1, Failed = 2 };
 struct SteadyResult {
   SteadyStatus status = SteadyStatus::Failed;
   std::string message;
-  double mean_speed = 0.0;  // cycle average of u_1, m/s
-  double mean_u2 = 0.0;     // cycle average of u_2, m/s
+  // The cycle figures are NaN (torque_amplitude empty) unless the status is
+  // Newton or Integration.
+  double mean_speed = std::numeric_limits<double>::quiet_NaN();  // cycle average of u_1, m/s
+  double mean_u2 = std::numeric_limits<double>::quiet_NaN();     // cycle average of u_2, m/s
   std::vector<double> z;    // (theta_1, u_1, u_2, u_3) at the period boundary (gait phase 0)
   std::vector<double> torque_amplitude;  // half peak-to-peak on the cycle, N m
-  double mean_power = 0.0;               // cycle mean of sum tau_k theta_(k+1)', W
-  double peak_alpha = 0.0;               // max |alpha| on the cycle, rad
+  double mean_power = std::numeric_limits<double>::quiet_NaN();  // cycle mean of sum tau_k theta_(k+1)', W
+  double peak_alpha = std::numeric_limits<double>::quiet_NaN();  // max |alpha| on the cycle, rad
   double residual = 0.0;
   std::vector<double> jacobian;  // last 4x4 Jacobian of P(z) - z, row-major (warm starts)
   int iterations = 0;
