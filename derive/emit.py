@@ -122,7 +122,7 @@ class _Function:
         elif need_phi:
             # phi_i = theta_1 + ... + theta_i; every absolute angle up to the last used one.
             last = max(i for i in range(n) if plain.s[i] in used or plain.c[i] in used)
-            lines.append(f"  double phi = q[2];")
+            lines.append("  double phi = q[2];")
             for i in range(last + 1):
                 if i > 0:
                     lines.append(f"  phi += q[{i + 2}];")

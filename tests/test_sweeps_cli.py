@@ -25,7 +25,6 @@ never copied from the code under test.
 from __future__ import annotations
 
 import csv
-import io
 import json
 import math
 import os

@@ -9,7 +9,6 @@ naming them; physical ranges are checked where the values are used (the C++
 from __future__ import annotations
 
 import copy
-import json
 import math
 import os
 import tomllib

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from typing import Sequence
 
 import numpy as np
@@ -126,7 +125,3 @@ def joint_angles(gait, path: str, modified=None) -> str:
     from .gait import plot_joint_angles
 
     return plot_joint_angles(gait, path, modified=modified)
-
-
-def finite(x) -> bool:
-    return x is not None and isinstance(x, (int, float)) and math.isfinite(x)

@@ -107,7 +107,7 @@ def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: i
     # The optimum's run (torques after, paper Fig. 7).
     best = study_point(cfg, opt1["k_amp"], opt1["psi_deg"])
     curves = {}
-    for label, pt in (("baseline", bl), (f"optimum k_s=1", best)):
+    for label, pt in (("baseline", bl), ("optimum k_s=1", best)):
         if pt["cycle"] is not None:
             curves[label] = (pt["cycle"].t, pt["cycle"].tau)
     files["fig7_torques"] = figures.torques_over_period(curves, os.path.join(out, "fig7_torques.png"))

@@ -17,7 +17,7 @@ import os
 import sys
 import time
 from dataclasses import dataclass
-from typing import Any, Callable, Iterable, Sequence
+from typing import Any, Iterable, Sequence
 
 import numpy as np
 
@@ -330,7 +330,6 @@ def run_sweep(
     *,
     jobs: int = 1,
     out_dir: str | None = None,
-    chunk: int | None = None,
     progress: bool = True,
     backend: str = "threads",
     scheduler: str | None = None,
@@ -349,8 +348,6 @@ def run_sweep(
         raise _config.ConfigError(f"--backend must be threads or dask, got {backend!r}")
     robot = _config.robot(cfg)
     base = _config.core_gait(_config.base_gait(cfg))
-    if chunk is not None and chunk != settings.chunk:
-        raise _config.ConfigError("chunk is part of the sweep settings: pass it via settings_from_config")
     store = None
     if out_dir is not None:
         grid = hashlib.sha256(repr([(float(k), float(p)) for k, p in points]).encode()).hexdigest()
