@@ -124,6 +124,7 @@ SteadyResult steady_state(const Robot& robot, const FourierGait& gait, const Ste
         J = jacobian(pm, z, R, so.fd_step);
       }
       Eigen::Vector4d best_z = z, best_P = Pz;
+      Eigen::Matrix4d best_J = J;  // the Jacobian that goes with best_z (warm starts)
       double best = res;
       int bad = 0;
       for (int k = 0; k < so.max_newton && res > so.tol; ++k, ++it) {
@@ -156,13 +157,14 @@ SteadyResult steady_state(const Robot& robot, const FourierGait& gait, const Ste
           best = res;
           best_z = z;
           best_P = Pz;
+          best_J = J;
           bad = 0;
         } else if (k < kBroydenSteps && res > 4 * best && ++bad >= 2) {
           z = best_z;
           Pz = best_P;
           R = Pz - z;
           res = best;
-          J = jacobian(pm, z, R, so.fd_step);
+          J = best_J = jacobian(pm, z, R, so.fd_step);
           bad = 0;
         }
       }
@@ -171,6 +173,7 @@ SteadyResult steady_state(const Robot& robot, const FourierGait& gait, const Ste
         Pz = best_P;
         R = Pz - z;
         res = best;
+        J = best_J;
       }
       last_J = J;
       if (res <= so.tol) by_newton = true;
