@@ -373,9 +373,15 @@ def cmd_gait(args, argv) -> int:
 
     # The same --config/--set as every other command: all keys are checked
     # here; the gait itself reads the [robot], [wave] and [gait] ones.
-    _config.load_config(args.config, args.set)
+    cfg = _config.load_config(args.config, args.set)
     args.set = [item for item in args.set if item.split(".", 1)[0].strip() in ("robot", "wave", "gait")]
-    return _gait.gait_command(args)
+    rc = _gait.gait_command(args)
+    path = os.path.join(args.out, "gait.json")
+    with open(path) as fh:
+        doc = json.load(fh)
+    doc["provenance"] = provenance(cfg, argv)
+    write_json(path, doc)
+    return rc
 
 
 def cmd_report(args, argv) -> int:
