@@ -106,11 +106,6 @@ def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: i
 
     # The optimum's run (torques after, paper Fig. 7).
     best = study_point(cfg, opt1["k_amp"], opt1["psi_deg"])
-    curves = {}
-    for label, pt in (("baseline", bl), ("optimum k_s=1", best)):
-        if pt["cycle"] is not None:
-            curves[label] = (pt["cycle"].t, pt["cycle"].tau)
-    files["fig7_torques"] = figures.torques_over_period(curves, os.path.join(out, "fig7_torques.png"))
 
     # k_s = 0.5 pi / b sweep (paper Fig. 8).
     km = np.linspace(0.0, ks_max, kcm)
@@ -121,6 +116,12 @@ def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: i
     optm = _sweep.optimize(cfg, rowsm, "steady", ((0.0, ks_max), (0.0, 180.0)), settings)
     files["fig8_speed_map_ksmax"] = figures.speed_map(rowsm, os.path.join(out, "fig8_speed_map_ksmax.png"),
                                                       "steady", f"steady mean speed, k_s = 0.5 pi / b = {ks_max:.2f}")
+    best_m = study_point(cfg, optm["k_amp"], optm["psi_deg"])
+    curves = {}
+    for label, pt in (("baseline", bl), ("optimum k_s=1", best), ("optimum k_s=max", best_m)):
+        if pt["cycle"] is not None:
+            curves[label] = (pt["cycle"].t, pt["cycle"].tau)
+    files["fig7_torques"] = figures.torques_over_period(curves, os.path.join(out, "fig7_torques.png"))
 
     # k_s study (paper Fig. 9).
     from .cli import ks_study
@@ -143,6 +144,9 @@ def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: i
         "ks1_optimum": {k: opt1[k] for k in ("k_amp", "psi_deg", "speed", "grid_best", "evaluations")},
         "ks1_optimum_run": {k: bes[k] for k in ("steady_speed", "mean_speed_from_rest", "torque_amplitude",
                                                  "mean_power_w", "cost_of_transport")},
+        "ksmax_optimum_run": {k: best_m["summary"][k] for k in ("steady_speed", "mean_speed_from_rest",
+                                                                "torque_amplitude", "mean_power_w",
+                                                                "cost_of_transport")},
         "ks1_negative_psi_deg_steady": neg_steady,
         "ks1_negative_psi_deg_from_rest": neg_rest,
         "ksmax_optimum": {k: optm[k] for k in ("k_amp", "psi_deg", "speed", "grid_best", "evaluations")},
@@ -188,6 +192,8 @@ def markdown(s: dict) -> str:
         f"| k_s = 0.5 pi / b optimum (k_amp*, psi*) | ({P['ksmax_k_amp']}, {P['ksmax_psi_deg']} deg) | "
         f"({_fmt(om['k_amp'])}, {_fmt(om['psi_deg'], 2)} deg) |",
         f"| k_s = 0.5 pi / b optimum speed (m/s) | not stated | {_fmt(om['speed'], 4)} |",
+        f"| torque amplitudes at the k_s = 0.5 pi / b optimum (N m) | not stated | "
+        f"{_fmt(s['ksmax_optimum_run']['torque_amplitude'])} |",
         "",
         "## k_s study (paper Fig. 9)",
         "",
