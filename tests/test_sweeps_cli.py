@@ -530,6 +530,16 @@ def test_bad_robot_mass_length_names_a_per_link_key(tmp_path):
     assert re.search(r"robot\.(mass|length)", p.stderr) and "link" in p.stderr, p.stderr
 
 
+def test_oversized_work_is_refused_at_once(tmp_path):
+    """A grid or a recording too large for the machine is refused with the limit named."""
+    p = run_cli([*SW, "--out", tmp_path / "big", "--k-amp", "0:1:100000", "--psi-deg", "0:180:100000"])
+    assert p.returncode == 2 and "points" in p.stderr and "Traceback" not in p.stderr, p.stderr
+    p = run_cli([*SW, "--out", tmp_path / "big2", "--k-amp", "0:1:1000000"])
+    assert p.returncode == 2 and "--k-amp" in p.stderr, p.stderr
+    p = run_cli(["simulate", "--periods", "1e5"])
+    assert p.returncode == 2 and "samples_per_period" in p.stderr, p.stderr
+
+
 def test_bad_simulate_k_amp_exits_2():
     p = run_cli(["simulate", "--k-amp", "-1"])
     assert p.returncode == 2, p.stderr

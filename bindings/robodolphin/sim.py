@@ -16,6 +16,7 @@ from . import config as _config
 from . import gait as _gait
 
 SimulationError = _core.SimulationError
+MAX_SAMPLES = 2_000_000  # recorded samples per run (each holds ~60 numbers)
 
 
 @dataclasses.dataclass
@@ -169,6 +170,11 @@ def simulate(
     )
     if not math.isfinite(kwargs["t0"]):
         raise ValueError("t0 must be finite")
+    if sample_times is None and kwargs["periods"] * kwargs["samples_per_period"] > MAX_SAMPLES:
+        raise ValueError(
+            f"periods x samples_per_period = {kwargs['periods'] * kwargs['samples_per_period']:.0f} recorded "
+            f"samples; at most {MAX_SAMPLES} (lower samples_per_period or pass sample_times)"
+        )
     if sample_times is not None:
         kwargs["sample_times"] = _check_array("sample_times", sample_times)
     if y0 is not None:

@@ -25,6 +25,8 @@ from . import _core
 from . import config as _config
 
 OBJECTIVES = ("steady", "from-rest")
+MAX_AXIS = 100_000      # values per grid axis
+MAX_POINTS = 1_000_000  # points per sweep (about an hour of steady-only work on 2 cores)
 G = 9.81
 
 COLUMNS = (
@@ -42,14 +44,14 @@ def parse_range(text: str, name: str) -> np.ndarray:
             vals = np.array([float(parts[0])])
         elif len(parts) == 3:
             start, stop, count = float(parts[0]), float(parts[1]), int(parts[2])
-            if count < 1:
+            if not 1 <= count <= MAX_AXIS:
                 raise ValueError
             vals = np.linspace(start, stop, count)
         else:
             raise ValueError
     except ValueError:
         raise _config.ConfigError(
-            f"{name} must be START:STOP:COUNT (inclusive, COUNT >= 1) or one value, got {text!r}"
+            f"{name} must be START:STOP:COUNT (inclusive, 1 <= COUNT <= {MAX_AXIS}) or one value, got {text!r}"
         ) from None
     if not np.all(np.isfinite(vals)):
         raise _config.ConfigError(f"{name} must be finite, got {text!r}")
@@ -59,6 +61,10 @@ def parse_range(text: str, name: str) -> np.ndarray:
 def grid_points(k_amp: Sequence[float], psi_deg: Sequence[float]) -> list[tuple[float, float]]:
     k = [float(v) for v in k_amp]
     p = [float(v) for v in psi_deg]
+    if len(k) * len(p) > MAX_POINTS:
+        raise _config.ConfigError(
+            f"the grid has {len(k)} x {len(p)} = {len(k) * len(p)} points; at most {MAX_POINTS} per sweep"
+        )
     if any(v < 0 for v in k):
         raise _config.ConfigError(f"k_amp values must be >= 0, got min {min(k)}")
     return [(a, b) for a in k for b in p]
