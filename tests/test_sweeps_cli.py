@@ -606,3 +606,28 @@ def test_resume_with_another_grid_is_refused(tmp_path, cfg_fast):
     with pytest.raises(rd.ConfigError, match="grid"):
         sw.run_sweep(cfg_fast, sw.grid_points([1.0], [0.0]), settings, out_dir=out, progress=False)
     assert (tmp_path / "sw" / "sweep.csv").read_text() == before
+
+
+THREE_LINKS = [
+    "robot.mass=[7.23, 0.169, 0.4845]", "robot.length=[0.36, 0.20, 0.12]",
+    "robot.inertia=[8.9652e-2, 6.5e-4, 1.45e-3]", "robot.area=[6.72e-2, 8.51e-3, 3.24e-2]",
+    "robot.mass_centre=[0.5, 0.5, 0.25]", "robot.hydro_centre=[0.5, 0.5, 0.25]",
+    "hydro.C_N=[0.5, 1.28, 1.28]", "sim.periods=10",
+]
+
+
+def test_three_link_robot_sweeps_with_one_torque_column_per_joint(tmp_path):
+    """Another chain length (links3 is compiled in) end to end: the CSV has tau1, tau2
+    and no tau3, and it resumes like the default one."""
+    cfg = rd.load_config(overrides=THREE_LINKS)
+    settings = sw.settings_from_config(cfg, "steady", both=False)
+    pts = sw.grid_points([1.0], [0.0, 20.0])
+    out = str(tmp_path / "three")
+    rows = sw.run_sweep(cfg, pts, settings, out_dir=out, progress=False)
+    header = (tmp_path / "three" / "sweep.csv").read_text().splitlines()[0].split(",")
+    assert header == list(sw.columns(2)) and "tau3_amplitude" not in header
+    assert all(r["status"] == "newton" and math.isfinite(r["tau2_amplitude"]) for r in rows)
+    stats: dict = {}
+    again = sw.run_sweep(cfg, pts, settings, out_dir=out, progress=False, stats=stats)
+    assert stats == {"computed": 0, "resumed": 2}
+    assert_rows_equal(again, rows)

@@ -29,11 +29,16 @@ MAX_AXIS = 100_000      # values per grid axis
 MAX_POINTS = 1_000_000  # points per sweep (about an hour of steady-only work on 2 cores)
 G = 9.81
 
-COLUMNS = (
-    "k_amp", "psi_deg", "fluke_amplitude_deg", "steady_speed", "mean_speed_from_rest",
-    "tau1_amplitude", "tau2_amplitude", "tau3_amplitude", "mean_power_w", "cost_of_transport",
-    "settle_time_s", "mean_u2", "peak_alpha_deg", "status", "newton_iterations", "wall_time_s", "error",
-)
+def columns(joints: int = 3) -> tuple[str, ...]:
+    """sweep.csv's columns: one torque-amplitude column per joint (3 for the paper's robot)."""
+    return (
+        "k_amp", "psi_deg", "fluke_amplitude_deg", "steady_speed", "mean_speed_from_rest",
+        *(f"tau{k}_amplitude" for k in range(1, joints + 1)), "mean_power_w", "cost_of_transport",
+        "settle_time_s", "mean_u2", "peak_alpha_deg", "status", "newton_iterations", "wall_time_s", "error",
+    )
+
+
+COLUMNS = columns(3)
 
 
 def parse_range(text: str, name: str) -> np.ndarray:
@@ -129,7 +134,7 @@ def chain_ids(points: Sequence[tuple[float, float]], first_index: int) -> list[i
     return ids
 
 
-def _row(rec: dict, total_mass: float) -> dict:
+def _row(rec: dict, total_mass: float, joints: int) -> dict:
     st = rec["steady"] or {}
     ok = bool(st) and st.get("status") != "failed"
     steady_speed = st["mean_speed"] if ok else math.nan
@@ -154,7 +159,7 @@ def _row(rec: dict, total_mass: float) -> dict:
         "wall_time_s": rec["wall_time"],
         "error": rec["error"],
     }
-    for k in range(3):
+    for k in range(joints):
         row[f"tau{k + 1}_amplitude"] = taus[k] if k < len(taus) else math.nan
     return row
 
@@ -181,7 +186,7 @@ def evaluate_points(
         steady_rtol=settings.steady_rtol, steady_atol=settings.steady_atol,
         steady_tol=settings.steady_tol, threads=threads, chain=chain,
     )
-    rows = [_row(r, robot.total_mass) for r in recs]
+    rows = [_row(r, robot.total_mass, robot.links - 1) for r in recs]
     # The row keeps the requested psi exactly (not radians round-tripped).
     for row, p in zip(rows, points):
         row["k_amp"], row["psi_deg"] = float(p[0]), float(p[1])
@@ -217,8 +222,9 @@ def _repair_tail(path: str) -> None:
 _STATUSES = ("newton", "integration", "failed", "error", "ok")
 
 
-def read_rows(path: str) -> list[dict]:
+def read_rows(path: str, joints: int = 3) -> list[dict]:
     """The finished rows of a sweep.csv; incomplete or malformed lines are skipped."""
+    cols = columns(joints)
     if not os.path.exists(path):
         return []
     _repair_tail(path)
@@ -226,17 +232,17 @@ def read_rows(path: str) -> list[dict]:
     with open(path, newline="") as fh:
         reader = csv.reader(fh)
         header = next(reader, None)
-        if header != list(COLUMNS):
-            raise _config.ConfigError(f"{path} is not a sweep.csv of this version (unexpected header)")
+        if header != list(cols):
+            raise _config.ConfigError(f"{path} is not a sweep.csv of this version and robot (unexpected header)")
         for fields in reader:
-            if len(fields) != len(COLUMNS):
+            if len(fields) != len(cols):
                 continue
-            r = dict(zip(COLUMNS, fields))
+            r = dict(zip(cols, fields))
             if r["status"] not in _STATUSES:
                 continue
             row: dict[str, Any] = {}
             try:
-                for c in COLUMNS:
+                for c in cols:
                     v = r[c]
                     if c in ("status", "error"):
                         row[c] = v
@@ -253,8 +259,9 @@ def read_rows(path: str) -> list[dict]:
 class SweepStore:
     """sweep.csv + sweep.json in an output directory; appends finished chunks."""
 
-    def __init__(self, out_dir: str, meta: dict):
+    def __init__(self, out_dir: str, meta: dict, joints: int = 3):
         self.dir = out_dir
+        self.columns = columns(joints)
         os.makedirs(out_dir, exist_ok=True)
         self.csv = os.path.join(out_dir, "sweep.csv")
         self.meta_path = os.path.join(out_dir, "sweep.json")
@@ -271,10 +278,10 @@ class SweepStore:
             with open(self.meta_path, "w") as fh:
                 json.dump(meta, fh, indent=2)
                 fh.write("\n")
-        self.rows = {(_key(r["k_amp"], r["psi_deg"])): r for r in read_rows(self.csv)}
+        self.rows = {(_key(r["k_amp"], r["psi_deg"])): r for r in read_rows(self.csv, joints)}
         if not os.path.exists(self.csv):
             with open(self.csv, "w", newline="") as fh:
-                csv.writer(fh).writerow(COLUMNS)
+                csv.writer(fh).writerow(self.columns)
 
     def done(self, point) -> bool:
         return _key(*point) in self.rows
@@ -284,7 +291,7 @@ class SweepStore:
         with open(self.csv, "a", newline="") as fh:
             w = csv.writer(fh)
             for r in rows:
-                w.writerow([_fmt(r[c]) for c in COLUMNS])
+                w.writerow([_fmt(r[c]) for c in self.columns])
             fh.flush()
             os.fsync(fh.fileno())
         for r in rows:
@@ -296,9 +303,9 @@ class SweepStore:
         tmp = self.csv + ".tmp"
         with open(tmp, "w", newline="") as fh:
             w = csv.writer(fh)
-            w.writerow(COLUMNS)
+            w.writerow(self.columns)
             for r in ordered:
-                w.writerow([_fmt(r[c]) for c in COLUMNS])
+                w.writerow([_fmt(r[c]) for c in self.columns])
         os.replace(tmp, self.csv)
         return ordered
 
@@ -358,7 +365,7 @@ def run_sweep(
     if out_dir is not None:
         grid = hashlib.sha256(repr([(float(k), float(p)) for k, p in points]).encode()).hexdigest()
         meta = {"config": cfg, "settings": settings.as_dict(), "points": grid, **(meta_extra or {})}
-        store = SweepStore(out_dir, json.loads(json.dumps(meta)))
+        store = SweepStore(out_dir, json.loads(json.dumps(meta)), robot.links - 1)
     # Chunks are fixed on the whole grid (not on what is left), so a resumed
     # sweep recomputes whole chunks with the same warm-start chains.
     size = settings.chunk or row_length(points)
