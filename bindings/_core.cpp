@@ -434,7 +434,7 @@ PYBIND11_MODULE(_core, m) {
       },
       py::arg("robot"), py::arg("gait"), py::arg("guess") = py::none(), py::arg("rtol") = 1e-9,
       py::arg("atol") = 1e-11, py::arg("newton_start") = 3e-3, py::arg("tol") = 1e-8, py::arg("max_newton") = 25,
-      py::arg("fd_step") = 1e-6, py::arg("fallback_periods") = 240, py::arg("samples_per_period") = 100);
+      py::arg("fd_step") = 1e-6, py::arg("fallback_periods") = 2000, py::arg("samples_per_period") = 100);
 
   m.def(
       "sweep",
@@ -458,7 +458,7 @@ PYBIND11_MODULE(_core, m) {
         if (!(rtol > 0 && rtol < 1) || !(atol > 0)) throw std::invalid_argument("rtol must be in (0,1), atol > 0");
         o.sim.rtol = rtol;
         o.sim.atol = atol;
-        o.steady_options = steady_options(steady_rtol, steady_atol, 3e-3, steady_tol, 25, 1e-6, 240, 100);
+        o.steady_options = steady_options(steady_rtol, steady_atol, 3e-3, steady_tol, 25, 1e-6, 2000, 100);
         o.threads = threads;
         std::vector<SweepRecord> recs;
         {

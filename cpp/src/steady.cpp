@@ -100,11 +100,14 @@ SteadyResult steady_state(const Robot& robot, const FourierGait& gait, const Ste
     Eigen::Matrix<double, 4, 4, Eigen::RowMajor> last_J = Eigen::Matrix4d::Zero();
     bool by_newton = false;
     int flowed = 0, it = 0;
+    int chunk_len = kFlowChunk;
     while (res > so.tol) {
-      // Flow at most kFlowChunk periods before trying Newton anyway: a cycle
+      // Flow at most chunk_len periods before trying Newton anyway: a cycle
       // that attracts slowly, or not at all (Newton also finds an unstable
-      // one), would otherwise never get its Newton attempt.
-      for (int chunk = 0; res > start && chunk < kFlowChunk && flowed < so.fallback_periods; ++chunk) {
+      // one), would otherwise never get its Newton attempt.  Each failed
+      // attempt doubles the next stretch of flow: where the map is too kinked
+      // for Newton (sliding entries), the flow is what converges.
+      for (int chunk = 0; res > start && chunk < chunk_len && flowed < so.fallback_periods; ++chunk) {
         z = Pz;
         Pz = pm.map(z);
         R = Pz - z;
@@ -178,6 +181,7 @@ SteadyResult steady_state(const Robot& robot, const FourierGait& gait, const Ste
       last_J = J;
       if (res <= so.tol) by_newton = true;
       if (res <= so.tol || flowed >= so.fallback_periods) break;
+      chunk_len *= 2;
       start /= 4;
       if (start < so.tol) start = so.tol;
     }

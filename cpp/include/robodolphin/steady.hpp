@@ -17,7 +17,7 @@ struct SteadyOptions {
   double tol = 1e-8;                  // max-norm of P(z) - z, z = (theta_1, u_1, u_2, u_3)
   int max_newton = 15;
   double fd_step = 1e-6;              // forward-difference step of the Jacobian (relative)
-  int fallback_periods = 240;         // cap on the periods of plain flow
+  int fallback_periods = 2000;        // cap on the periods of plain flow (a cycle can take ~1000)
   int samples_per_period = 100;       // on the converged cycle (torque amplitudes, power)
 };
 
