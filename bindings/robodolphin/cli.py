@@ -104,7 +104,8 @@ def _ranges(p: argparse.ArgumentParser, k_default: str | None, psi_default: str)
     p.add_argument("--objective", choices=_sweep.OBJECTIVES, default="steady",
                    help="speed to maximize: steady (limit cycle) or from-rest (n-period average)")
     p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="threads (or Dask workers)")
-    p.add_argument("--backend", choices=("threads", "dask"), default="threads")
+    p.add_argument("--backend", choices=("threads", "dask"), default="threads",
+                   help="threads in this process, or Dask workers (a LocalCluster without --scheduler)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler address (default: a LocalCluster)")
     p.add_argument("--chunk", type=int, default=None,
                    help="points per chunk: the unit of resume and of Dask work (default: one grid row)")
@@ -398,7 +399,12 @@ def cmd_report(args, argv) -> int:
 # --- entry -------------------------------------------------------------------------
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="robodolphin", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(
+        prog="robodolphin",
+        description="Kane-method robotic dolphin (Shen et al. 2012): simulate a gait, sweep and optimize "
+        "the fluke's amplitude and phase, reproduce the paper's study. Each command takes --config F and "
+        "--set section.key=value; bad values exit with code 2.",
+    )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser("simulate", help="one gait: run from rest and the steady cycle")
