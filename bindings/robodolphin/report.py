@@ -32,6 +32,33 @@ PAPER = {
     "torque_after": [1.372, 0.819, 0.253],
 }
 
+# The values SPEC.md assumes (the paper does not state them), each varied alone.
+SENSITIVITY = (
+    ("hydro.alpha_stall_deg", (12.0, 15.0, 18.0)),
+    ("hydro.C_Dx", (0.0, 0.02, 0.05)),
+    ("hydro.e", (0.8, 1.0)),
+    ("hydro.d", (0.005, 0.01, 0.02)),
+)
+
+
+def sensitivity(cfg: dict) -> list[dict]:
+    """Baseline steady speed and torque amplitudes with one assumed value changed."""
+    import copy
+
+    from . import _core
+
+    rows = []
+    for key, values in SENSITIVITY:
+        section, name = key.split(".")
+        for v in values:
+            c = copy.deepcopy(cfg)
+            c[section][name] = v
+            st = _core.steady_state(_config.robot(c), _config.core_gait(_config.gait(c, 1.0, 0.0)))
+            rows.append({"key": key, "value": v, "steady_speed": st["mean_speed"],
+                         "torque_amplitude": st["torque_amplitude"], "status": st["status"]})
+    return rows
+
+
 GRIDS = {
     # (k_amp count for k_s = 1, psi count, k_amp count for ks_max, ks values, ks k-count, ks psi count)
     "quick": (3, 5, 3, 2, 3, 4),
@@ -132,6 +159,10 @@ def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: i
     ks_time = time.perf_counter() - t0
     files["fig9_ks_study"] = figures.ks_curve(ks_rows, os.path.join(out, "fig9_ks_study.png"))
 
+    t0 = time.perf_counter()
+    sens = sensitivity(cfg)
+    sens_time = time.perf_counter() - t0
+
     bls, bes = bl["summary"], best["summary"]
     n_points = len(rows1) + len(rowsm)
     summary = {
@@ -151,9 +182,10 @@ def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: i
         "ks1_negative_psi_deg_from_rest": neg_rest,
         "ksmax_optimum": {k: optm[k] for k in ("k_amp", "psi_deg", "speed", "grid_best", "evaluations")},
         "ks_study": ks_rows,
+        "sensitivity": sens,
         "grid": {"k_s=1": [kc1, pc], "k_s=max": [kcm, pc], "ks_study": [nks, kks, pks]},
         "timing_s": {"baseline": baseline_time, "sweep_ks1": sweep1_time, "sweep_ksmax": sweepm_time,
-                     "ks_study": ks_time, "total": time.perf_counter() - t_start,
+                     "ks_study": ks_time, "sensitivity": sens_time, "total": time.perf_counter() - t_start,
                      "per_sweep_point": (sweep1_time + sweepm_time) / max(1, n_points)},
         "jobs": jobs,
         "files": files,
@@ -162,6 +194,17 @@ def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: i
     with open(os.path.join(out, "report.md"), "w") as fh:
         fh.write(markdown(summary))
     return summary
+
+
+def sens_sentence(rows) -> str:
+    speeds = [r["steady_speed"] for r in rows if math.isfinite(r["steady_speed"])]
+    if not speeds:
+        return "No sensitivity run converged."
+    lo, hi = min(speeds), max(speeds)
+    p = PAPER["baseline_steady_speed"]
+    inside = "contains" if lo <= p <= hi else "does not contain"
+    return (f"Varying one unstated value at a time over the range below moves the baseline steady speed "
+            f"between {lo:.3f} and {hi:.3f} m/s, a range that {inside} the paper's {p} m/s.")
 
 
 def markdown(s: dict) -> str:
@@ -205,6 +248,15 @@ def markdown(s: dict) -> str:
                      f"{r['scaling_only_speed']:.4f} |")
     t = s["timing_s"]
     lines += [
+        "",
+        "## Sensitivity to the assumed values (baseline gait, steady cycle)",
+        "",
+        sens_sentence(s["sensitivity"]),
+        "",
+        "| value changed | to | steady speed (m/s) | torque amplitudes (N m) |",
+        "|---|---|---|---|",
+        *[f"| `{r['key']}` | {r['value']:g} | {_fmt(r['steady_speed'], 4)} | {_fmt(r['torque_amplitude'])} |"
+          for r in s["sensitivity"]],
         "",
         "## Figures",
         "",
