@@ -1,0 +1,7 @@
+"""python -m robodolphin: the same command line as the robodolphin script."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())
