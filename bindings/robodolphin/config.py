@@ -97,12 +97,9 @@ def load_config(path: str | os.PathLike | None = None, overrides: Iterable[str] 
     cfg = default_config()
     if path is not None:
         try:
-            with open(path, "rb") as fh:
-                data = tomllib.load(fh)
-        except tomllib.TOMLDecodeError as e:
-            raise ConfigError(f"config {os.fspath(path)}: invalid TOML: {e}") from None
-        except OSError as e:
-            raise ConfigError(f"config {os.fspath(path)}: cannot read: {e.strerror}") from None
+            data = _gait.read_toml(path)
+        except ValueError as e:
+            raise ConfigError(str(e)) from None
         for section, table in data.items():
             if not isinstance(table, dict):
                 raise ConfigError(f"config {os.fspath(path)}: '{section}' must be a [table]")

@@ -929,6 +929,18 @@ def _copy_default() -> dict[str, dict[str, Any]]:
     return {sec: dict(tab) for sec, tab in DEFAULT_CONFIG.items()}
 
 
+def read_toml(path: str | os.PathLike) -> dict[str, Any]:
+    """A TOML file's tables; ValueError naming the file when unreadable or invalid."""
+    import tomllib
+    try:
+        with open(path, "rb") as fh:
+            return tomllib.load(fh)
+    except tomllib.TOMLDecodeError as e:
+        raise ValueError(f"config {os.fspath(path)}: invalid TOML: {e}") from None
+    except OSError as e:
+        raise ValueError(f"config {os.fspath(path)}: cannot read: {e.strerror}") from None
+
+
 def load_config(path: str | os.PathLike | None = None) -> dict[str, dict[str, Any]]:
     """Gait configuration: defaults updated from a TOML file if given.
 
@@ -939,14 +951,7 @@ def load_config(path: str | os.PathLike | None = None) -> dict[str, dict[str, An
     cfg = _copy_default()
     if path is None:
         return cfg
-    import tomllib
-    try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-    except tomllib.TOMLDecodeError as e:
-        raise ValueError(f"config {os.fspath(path)}: invalid TOML: {e}") from None
-    except OSError as e:
-        raise ValueError(f"config {os.fspath(path)}: cannot read: {e.strerror}") from None
+    data = read_toml(path)
     for sec in _SECTIONS:
         if sec not in data:
             continue
