@@ -9,6 +9,9 @@
 #include <cmath>
 #include <string>
 
+#include <Eigen/Core>
+#include <sundials/sundials_config.h>
+
 #include "robodolphin/dynamics.hpp"
 #include "robodolphin/gait.hpp"
 #include "robodolphin/model.hpp"
@@ -171,10 +174,27 @@ PYBIND11_MODULE(_core, m) {
   });
 
   m.def("available_models", &available_models);
+  // What the core was built with, for the provenance of every result.
+  m.def("build_info", []() {
+    py::dict d;
+    d["sundials"] = SUNDIALS_VERSION;
+#if defined(__clang__)
+    d["compiler"] = std::string("clang ") + __clang_version__;
+#elif defined(__GNUC__)
+    d["compiler"] = std::string("gcc ") + __VERSION__;
+#else
+    d["compiler"] = "unknown";
+#endif
+    d["cxx_standard"] = static_cast<long>(__cplusplus);
+    d["eigen"] = std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) + "." +
+                 std::to_string(EIGEN_MINOR_VERSION);
+    return d;
+  });
 
   py::class_<GeneratedModel>(m, "GeneratedModel")
       .def_readonly("links", &GeneratedModel::links)
       .def_readonly("coords", &GeneratedModel::coords)
+      .def_property_readonly("definition_hash", [](const GeneratedModel& g) { return std::string(g.definition_hash); })
       .def_property_readonly("param_names", [](const GeneratedModel& g) { return names(g.param_names, g.params); })
       .def_property_readonly("load_names", [](const GeneratedModel& g) { return names(g.load_names, g.loads); })
       .def_property_readonly("point_names", [](const GeneratedModel& g) { return names(g.point_names, g.points); })

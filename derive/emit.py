@@ -263,6 +263,8 @@ inline constexpr int kSpeeds = {nq};   // u = (xdot, ydot, phidot_1..phidot_N)
 inline constexpr int kParams = {len(pnames)};  // per link: m, L, I, c, h
 inline constexpr int kLoads = {len(lsyms)};   // per link: R_ix, R_iy (at H_i), T_i; then tau_1..tau_(N-1)
 inline constexpr int kPoints = {len(names)};
+// sha256 of derive.model.model_definition({n}): what this code was derived from.
+inline constexpr const char* kDefinitionSha256 = "{definition_hash(n)}";
 inline constexpr const char* kParamNames[kParams] = {carr(pnames)};
 inline constexpr const char* kLoadNames[kLoads] = {carr(model.load_names)};
 inline constexpr const char* kPointNames[kPoints] = {carr(names)};

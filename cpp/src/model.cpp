@@ -13,6 +13,7 @@ namespace {
                  generated::links##n::kParams,                                              \
                  generated::links##n::kLoads,                                               \
                  generated::links##n::kPoints,                                              \
+                 generated::links##n::kDefinitionSha256,                                    \
                  generated::links##n::kParamNames,                                          \
                  generated::links##n::kLoadNames,                                           \
                  generated::links##n::kPointNames,                                          \

@@ -12,6 +12,8 @@ inline constexpr int kSpeeds = 4;   // u = (xdot, ydot, phidot_1..phidot_N)
 inline constexpr int kParams = 10;  // per link: m, L, I, c, h
 inline constexpr int kLoads = 7;   // per link: R_ix, R_iy (at H_i), T_i; then tau_1..tau_(N-1)
 inline constexpr int kPoints = 6;
+// sha256 of derive.model.model_definition(2): what this code was derived from.
+inline constexpr const char* kDefinitionSha256 = "ed4fcd36e125df821eb1fab4e861004e65291223222c74fed080aab357f703fc";
 inline constexpr const char* kParamNames[kParams] = {"m1", "L1", "I1", "c1", "h1", "m2", "L2", "I2", "c2", "h2"};
 inline constexpr const char* kLoadNames[kLoads] = {"R1x", "R1y", "T1", "R2x", "R2y", "T2", "tau1"};
 inline constexpr const char* kPointNames[kPoints] = {"nose", "O1", "J1", "J2", "G2", "H2"};

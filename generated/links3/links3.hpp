@@ -12,6 +12,8 @@ inline constexpr int kSpeeds = 5;   // u = (xdot, ydot, phidot_1..phidot_N)
 inline constexpr int kParams = 15;  // per link: m, L, I, c, h
 inline constexpr int kLoads = 11;   // per link: R_ix, R_iy (at H_i), T_i; then tau_1..tau_(N-1)
 inline constexpr int kPoints = 9;
+// sha256 of derive.model.model_definition(3): what this code was derived from.
+inline constexpr const char* kDefinitionSha256 = "ac5cd73b5310102164443972fa63f79f8f6f05026262c94169ddc66e1f98da0c";
 inline constexpr const char* kParamNames[kParams] = {"m1", "L1", "I1", "c1", "h1", "m2", "L2", "I2", "c2", "h2", "m3", "L3", "I3", "c3", "h3"};
 inline constexpr const char* kLoadNames[kLoads] = {"R1x", "R1y", "T1", "R2x", "R2y", "T2", "R3x", "R3y", "T3", "tau1", "tau2"};
 inline constexpr const char* kPointNames[kPoints] = {"nose", "O1", "J1", "J2", "J3", "G2", "G3", "H2", "H3"};

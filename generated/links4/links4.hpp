@@ -12,6 +12,8 @@ inline constexpr int kSpeeds = 6;   // u = (xdot, ydot, phidot_1..phidot_N)
 inline constexpr int kParams = 20;  // per link: m, L, I, c, h
 inline constexpr int kLoads = 15;   // per link: R_ix, R_iy (at H_i), T_i; then tau_1..tau_(N-1)
 inline constexpr int kPoints = 12;
+// sha256 of derive.model.model_definition(4): what this code was derived from.
+inline constexpr const char* kDefinitionSha256 = "8f6fda120e8a7908242efbee56b4cab454482738cadb8146489f543af83ad8fc";
 inline constexpr const char* kParamNames[kParams] = {"m1", "L1", "I1", "c1", "h1", "m2", "L2", "I2", "c2", "h2", "m3", "L3", "I3", "c3", "h3", "m4", "L4", "I4", "c4", "h4"};
 inline constexpr const char* kLoadNames[kLoads] = {"R1x", "R1y", "T1", "R2x", "R2y", "T2", "R3x", "R3y", "T3", "R4x", "R4y", "T4", "tau1", "tau2", "tau3"};
 inline constexpr const char* kPointNames[kPoints] = {"nose", "O1", "J1", "J2", "J3", "J4", "G2", "G3", "G4", "H2", "H3", "H4"};

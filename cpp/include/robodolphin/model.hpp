@@ -13,6 +13,7 @@ struct GeneratedModel {
   int params;  // 5 per link: m, L, I, c, h
   int loads;   // 3 per link (R_ix, R_iy at H_i, T_i) then N - 1 joint torques
   int points;
+  const char* definition_hash;  // sha256 of the model definition the code was derived from
   const char* const* param_names;
   const char* const* load_names;
   const char* const* point_names;
