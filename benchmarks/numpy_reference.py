@@ -1,6 +1,6 @@
 """Independent NumPy/SciPy reference implementation of the robotic-dolphin model.
 
-This module restates SPEC.md §1-§4 and §6 without SymPy and without any other
+This module restates docs/model.md §2-§6 and §8 without SymPy and without any other
 project code. Its two jobs are (1) an independent check of the main
 (Kane/SymPy -> C++) simulator and (2) the "what a researcher would write
 without this project" performance baseline.
@@ -12,7 +12,7 @@ u = (xdot, ydot, phidot_1..phidot_N) (absolute rates), phi_i = sum_{j<=i} theta_
 With e_i = (cos phi_i, sin phi_i) and n_i = (-sin phi_i, cos phi_i), every body
 point of interest is affine in the link axes,
 
-    P = O_1 + sum_k a_{Pk} e_k ,          (a_{Pk} constant, from SPEC §1)
+    P = O_1 + sum_k a_{Pk} e_k ,          (a_{Pk} constant, from docs/model.md §2)
 
 so, because de_k/dt = phidot_k n_k and dn_k/dt = -phidot_k e_k,
 
@@ -29,11 +29,11 @@ Virtual power (d'Alembert / Kane) over all links gives M(q) udot = F with
 
 Joint reaction forces do no virtual work in minimal coordinates and drop out.
 
-Prescribed gait (SPEC §3): theta_2..theta_N(t) are given, so
+Prescribed gait (docs/model.md §4): theta_2..theta_N(t) are given, so
 udot = S z + s0 with z = (udot_1, udot_2, udot_3) and s0 = (0, 0, 0, cumsum(theta_ddot)),
 and the N+2 equations [M S, -B] (z, tau) = F_0 + Q_loads - M s0 are solved densely.
 
-Stall switch (SPEC §4)
+Stall switch (docs/model.md §6)
 ----------------------
 Inside each integration segment the fluke regime ("attached" lifting line,
 "stalled" flat plate, or "sliding", below) is held fixed, so the right-hand
@@ -53,7 +53,7 @@ alpha_stall (q A C_N4 = 1.28 qA, along -n) is larger than the lift it replaces
 (C_L = 0.82 at 15 deg), so near the peak of |alpha| the stalled side pushes
 alpha back down while the attached side pushes it up: a Filippov sliding mode
 on |alpha| = alpha_stall. Flipping the regime there gives an endless train of
-events at one instant (Zeno), which is the "grinding" SPEC §4 describes. The
+events at one instant (Zeno), which is the "grinding" docs/model.md §6 describes. The
 sliding motion is integrated as its own smooth segment with the convex
 combination lam F_attached + (1 - lam) F_stalled that keeps dg/dt = 0, until
 one of the two rates changes sign. A fixed-step RK4 of the hard switch chatters
@@ -197,7 +197,7 @@ class ReferenceModel:
         return phi, u[2:]
 
     def kinematics(self, q, u) -> dict:
-        """Positions and velocities of nose, O1, J_1..J_N, G_i, H_i (SPEC §1)."""
+        """Positions and velocities of nose, O1, J_1..J_N, G_i, H_i (docs/model.md §2)."""
         phi, w = self._angles(q, u)
         E = np.column_stack((np.cos(phi), np.sin(phi)))       # rows e_k
         Nn = np.column_stack((-E[:, 1], E[:, 0]))             # rows n_k
@@ -326,7 +326,7 @@ class ReferenceModel:
         return R, T, vH
 
     def loads(self, q, u, regime=None) -> dict:
-        """Per-link force at H_i (N x 2), moment (N), fluke alpha and regime (SPEC §4).
+        """Per-link force at H_i (N x 2), moment (N), fluke alpha and regime (docs/model.md §5).
 
         ``regime`` None picks the fluke regime from |alpha| >= alpha_stall;
         "attached" or "stalled" forces it (the simulator holds it fixed within a
@@ -470,7 +470,7 @@ class ReferenceModel:
     def simulate(self, gait, periods, omega, rtol=1e-8, atol=1e-10, samples_per_period=50,
                  method="DOP853", max_step=np.inf, guard=1e-9, amp_samples=400,
                  max_segments=200_000, y0=None, t_start=0.0):
-        """Integrate from rest (SPEC §6) for ``periods`` periods of the gait.
+        """Integrate from rest (docs/model.md §8) for ``periods`` periods of the gait.
 
         Switching functions (smooth in the state, unlike |alpha|, whose kink at
         alpha = 0 lets one step jump over the whole attached band unseen):
@@ -701,7 +701,7 @@ class ReferenceModel:
     def simulate_rk4(self, gait, periods, omega, steps_per_period=2000, y0=None, t_start=0.0):
         """Fixed-step classical RK4 of the hard switch (regime re-evaluated at every stage).
 
-        The cross-check SPEC §4 asks for. Returns mean_u1 = x(T)/T, per-period
+        The cross-check docs/model.md §6 asks for. Returns mean_u1 = x(T)/T, per-period
         mean speeds and the final state.
         """
         T = 2.0 * math.pi / omega

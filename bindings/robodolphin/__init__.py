@@ -1,4 +1,4 @@
-"""robodolphin: Kane-method robotic dolphin (Shen et al. 2012, see SPEC.md).
+"""robodolphin: Kane-method robotic dolphin (Shen et al. 2012; the model is docs/model.md).
 
 Public API::
 
@@ -10,13 +10,12 @@ Public API::
 """
 
 from . import _core
+from ._version import __version__
 from .config import ConfigError, apply_overrides, default_config, load_config
 from .config import gait as config_gait
 from .config import robot as config_robot
 from .gait import FourierGait, WaveParams, fit_gait
 from .sim import SimulationError, SimulationResult, simulate
-
-__version__ = "0.1.0"
 
 
 def model(links: int = 4):
@@ -31,5 +30,5 @@ def available_models() -> list[int]:
 __all__ = [
     "ConfigError", "FourierGait", "SimulationError", "SimulationResult", "WaveParams",
     "apply_overrides", "available_models", "config_gait", "config_robot", "default_config",
-    "fit_gait", "load_config", "model", "simulate",
+    "fit_gait", "load_config", "model", "simulate", "__version__",
 ]

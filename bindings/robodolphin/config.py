@@ -1,14 +1,18 @@
 """Configuration: the paper preset, TOML files and ``section.key=value`` overrides.
 
-A configuration is a dict of sections ([robot], [hydro], [wave], [gait],
-[sim]).  Unknown sections and keys are refused with a :class:`ConfigError`
+The only place that reads configuration files.  A configuration is a dict of
+sections ([robot], [hydro], [wave], [gait], [sim]; docs/model.md lists every
+key).  Unknown sections and keys are refused with a :class:`ConfigError`
 naming them; physical ranges are checked where the values are used (the C++
 ``Robot`` and the gait's ``WaveParams``), whose messages name the field too.
+This module also builds what a configuration describes: the immutable C++
+``Robot`` (:func:`robot`) and the fitted gait (:func:`base_gait`, :func:`gait`).
 """
 
 from __future__ import annotations
 
 import copy
+import json
 import math
 import os
 import tomllib
@@ -16,7 +20,9 @@ from importlib import resources
 from typing import Any, Iterable
 
 from . import _core
-from . import gait as _gait
+from .gait import _checks
+from .gait.profile import FourierGait, fit_gait
+from .gait.wave import WaveParams
 
 
 class ConfigError(ValueError):
@@ -73,12 +79,28 @@ def set_value(cfg: dict, key: str, value: Any) -> None:
     cfg[section][name] = value
 
 
-def parse_literal(key: str, text: str) -> Any:
-    """A TOML literal (``1.5``, ``[0.3, 0.1]``, ``"sin"``, ``true``), or JSON (the gait's parser)."""
+def read_toml(path: str | os.PathLike) -> dict[str, Any]:
+    """A TOML file's tables; ConfigError naming the file when unreadable or invalid."""
     try:
-        return _gait._parse_literal(key, text)
-    except ValueError as e:
-        raise ConfigError(str(e)) from None
+        with open(path, "rb") as fh:
+            return tomllib.load(fh)
+    except tomllib.TOMLDecodeError as e:
+        raise ConfigError(f"config {os.fspath(path)}: invalid TOML: {e}") from None
+    except OSError as e:
+        raise ConfigError(f"config {os.fspath(path)}: cannot read: {e.strerror}") from None
+
+
+def parse_literal(key: str, text: str) -> Any:
+    """A TOML literal (``1.5``, ``[0.3, 0.1]``, ``"sin"``, ``true``), or JSON."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        pass
+    try:
+        return json.loads(text)
+    except ValueError:
+        raise ConfigError(f"--set {key}: cannot parse value {text!r} as a TOML/JSON "
+                          "literal (strings need quotes)") from None
 
 
 def apply_overrides(cfg: dict, overrides: Iterable[str]) -> dict:
@@ -96,10 +118,7 @@ def load_config(path: str | os.PathLike | None = None, overrides: Iterable[str] 
     """The paper preset, updated from a TOML file (if given) and overrides."""
     cfg = default_config()
     if path is not None:
-        try:
-            data = _gait.read_toml(path)
-        except ValueError as e:
-            raise ConfigError(str(e)) from None
+        data = read_toml(path)
         for section, table in data.items():
             if not isinstance(table, dict):
                 raise ConfigError(f"config {os.fspath(path)}: '{section}' must be a [table]")
@@ -195,21 +214,25 @@ def robot(cfg: dict) -> "_core.Robot":
         raise ConfigError(msg) from None
 
 
-def base_gait(cfg: dict) -> "_gait.FourierGait":
+def base_gait(cfg: dict) -> FourierGait:
     """The fitted body-wave gait of a configuration, before the fluke modification."""
     g = cfg["gait"]
-    wave = _gait.WaveParams.from_dict(cfg["wave"])
-    return _gait.fit_gait(
-        [float(v) for v in cfg["robot"]["length"]], wave, samples=g["samples"], harmonics=g["harmonics"]
-    )
+    try:
+        lengths = _checks._check_lengths(cfg["robot"]["length"], name="robot.length")
+        samples = _checks._check_samples(g["samples"], name="gait.samples")
+        harmonics = _checks._check_harmonics(g["harmonics"], samples, name="gait.harmonics")
+        wave = WaveParams.from_dict(cfg["wave"])
+    except ValueError as e:
+        raise ConfigError(str(e)) from None
+    return fit_gait(lengths, wave, samples=samples, harmonics=harmonics)
 
 
-def core_gait(gait: "_gait.FourierGait") -> "_core.FourierGait":
+def core_gait(gait: FourierGait) -> "_core.FourierGait":
     """The C++ evaluator of a Python FourierGait (same coefficient layout)."""
     return _core.FourierGait(gait.omega, gait.harmonics, gait.coeffs)
 
 
-def gait(cfg: dict, k_amp: float | None = None, psi_deg: float | None = None) -> "_gait.FourierGait":
+def gait(cfg: dict, k_amp: float | None = None, psi_deg: float | None = None) -> FourierGait:
     """The commanded gait: the fit with the fluke modified by (k_amp, psi)."""
     g = cfg["gait"]
     k = g["k_amp"] if k_amp is None else k_amp

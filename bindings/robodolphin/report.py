@@ -1,4 +1,4 @@
-"""``robodolphin report``: the paper's study end to end (SPEC §6-§7).
+"""``robodolphin report``: the paper's study end to end (docs/model.md, "Speed optimization").
 
 Baseline gait, the k_s = 1 and k_s = 0.5 pi / b sweeps with their refined
 optima, the k_s study, the figures equivalent to the paper's Figs. 3-9 and
@@ -16,10 +16,14 @@ import numpy as np
 
 from . import config as _config
 from . import figures
-from . import gait as _gait
+from . import study
 from . import sweep as _sweep
+from .gait.export import gait_summary
+from .provenance import provenance
+from .writers import atomic_open, write_json
 
-# SPEC §7: the paper's figures, for comparison only (never used in a computation).
+# The paper's figures (docs/model.md, "The paper's results"), for comparison
+# only: never used in a computation.
 PAPER = {
     "baseline_steady_speed": 0.543,
     "ks1_k_amp": 1.0,
@@ -31,33 +35,6 @@ PAPER = {
     "torque_before": [0.943, 0.579, 0.199],
     "torque_after": [1.372, 0.819, 0.253],
 }
-
-# The values SPEC.md assumes (the paper does not state them), each varied alone.
-SENSITIVITY = (
-    ("hydro.alpha_stall_deg", (12.0, 15.0, 18.0)),
-    ("hydro.C_Dx", (0.0, 0.02, 0.05)),
-    ("hydro.e", (0.8, 1.0)),
-    ("hydro.d", (0.005, 0.01, 0.02)),
-)
-
-
-def sensitivity(cfg: dict) -> list[dict]:
-    """Baseline steady speed and torque amplitudes with one assumed value changed."""
-    import copy
-
-    from . import _core
-
-    rows = []
-    for key, values in SENSITIVITY:
-        section, name = key.split(".")
-        for v in values:
-            c = copy.deepcopy(cfg)
-            c[section][name] = v
-            st = _core.steady_state(_config.robot(c), _config.core_gait(_config.gait(c, 1.0, 0.0)))
-            rows.append({"key": key, "value": v, "steady_speed": st["mean_speed"],
-                         "torque_amplitude": st["torque_amplitude"], "status": st["status"]})
-    return rows
-
 
 GRIDS = {
     # (k_amp count for k_s = 1, psi count, k_amp count for ks_max, ks values, ks k-count, ks psi count)
@@ -91,28 +68,31 @@ def _fmt(x, nd=3):
     return f"{x:.{nd}f}"
 
 
+def _save(fig, out: str, name: str) -> str:
+    return figures.save(fig, os.path.join(out, f"{name}.png"))
+
+
 def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: int = 1,
         progress: bool = True, argv=None) -> dict:
-    from .cli import provenance, study_point, write_json
-
     t_start = time.perf_counter()
     os.makedirs(out, exist_ok=True)
     kc1, pc, kcm, nks, kks, pks = GRIDS["quick" if quick else "full" if full else "default"]
     settings = _sweep.settings_from_config(cfg, "steady")
     base = _config.base_gait(cfg)
-    gsum = _gait.gait_summary(base)
+    gsum = gait_summary(base)
     b = gsum["fluke_amplitude_rad"]
     ks_max = 0.5 * math.pi / b
     files = {}
 
     # Baseline (paper Figs. 4-7).
     t0 = time.perf_counter()
-    bl = study_point(cfg, 1.0, 0.0)
-    files["fig4_joint_angles"] = figures.joint_angles(base, os.path.join(out, "fig4_joint_angles.png"))
-    files["fig5_speeds"] = figures.speeds_over_time(bl["result"], os.path.join(out, "fig5_speeds.png"),
-                                                    "head speeds from rest, baseline gait")
-    files["fig6_tracks"] = figures.tracks(bl["result"], os.path.join(out, "fig6_tracks.png"), bl["robot"].links,
-                                          "tracks of O1 and the fluke's quarter chord, baseline")
+    bl = study.study_point(cfg, 1.0, 0.0)
+    files["fig4_joint_angles"] = _save(figures.joint_angles(base), out, "fig4_joint_angles")
+    files["fig5_speeds"] = _save(figures.speeds_over_time(bl["result"], "head speeds from rest, baseline gait"),
+                                 out, "fig5_speeds")
+    files["fig6_tracks"] = _save(figures.tracks(bl["result"], bl["robot"].links,
+                                                "tracks of O1 and the fluke's quarter chord, baseline"),
+                                 out, "fig6_tracks")
     baseline_time = time.perf_counter() - t0
 
     # k_s = 1 sweep (paper Fig. 3) and its optimum.
@@ -123,16 +103,16 @@ def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: i
                              out_dir=os.path.join(out, "sweep_ks1"), progress=progress, label="k_s=1")
     sweep1_time = time.perf_counter() - t0
     opt1 = _sweep.optimize(cfg, rows1, "steady", ((0.0, 1.0), (0.0, 180.0)), settings)
-    files["fig3_speed_map_ks1"] = figures.speed_map(rows1, os.path.join(out, "fig3_speed_map_ks1.png"), "steady",
-                                                    "steady mean speed, k_s = 1")
-    files["fig3_speed_map_ks1_from_rest"] = figures.speed_map(
-        rows1, os.path.join(out, "fig3_speed_map_ks1_from_rest.png"), "from-rest", "60-period mean from rest, k_s = 1")
+    files["fig3_speed_map_ks1"] = _save(figures.speed_map(rows1, "steady", "steady mean speed, k_s = 1"),
+                                        out, "fig3_speed_map_ks1")
+    files["fig3_speed_map_ks1_from_rest"] = _save(
+        figures.speed_map(rows1, "from-rest", "60-period mean from rest, k_s = 1"), out, "fig3_speed_map_ks1_from_rest")
     at_one = [r for r in rows1 if r["k_amp"] == 1.0]
     neg_steady = _intervals([r["psi_deg"] for r in at_one], [r["steady_speed"] for r in at_one])
     neg_rest = _intervals([r["psi_deg"] for r in at_one], [r["mean_speed_from_rest"] for r in at_one])
 
     # The optimum's run (torques after, paper Fig. 7).
-    best = study_point(cfg, opt1["k_amp"], opt1["psi_deg"])
+    best = study.study_point(cfg, opt1["k_amp"], opt1["psi_deg"])
 
     # k_s = 0.5 pi / b sweep (paper Fig. 8).
     km = np.linspace(0.0, ks_max, kcm)
@@ -141,26 +121,25 @@ def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: i
                              out_dir=os.path.join(out, "sweep_ksmax"), progress=progress, label="k_s=max")
     sweepm_time = time.perf_counter() - t0
     optm = _sweep.optimize(cfg, rowsm, "steady", ((0.0, ks_max), (0.0, 180.0)), settings)
-    files["fig8_speed_map_ksmax"] = figures.speed_map(rowsm, os.path.join(out, "fig8_speed_map_ksmax.png"),
-                                                      "steady", f"steady mean speed, k_s = 0.5 pi / b = {ks_max:.2f}")
-    best_m = study_point(cfg, optm["k_amp"], optm["psi_deg"])
+    files["fig8_speed_map_ksmax"] = _save(
+        figures.speed_map(rowsm, "steady", f"steady mean speed, k_s = 0.5 pi / b = {ks_max:.2f}"),
+        out, "fig8_speed_map_ksmax")
+    best_m = study.study_point(cfg, optm["k_amp"], optm["psi_deg"])
     curves = {}
     for label, pt in (("baseline", bl), ("optimum k_s=1", best), ("optimum k_s=max", best_m)):
         if pt["cycle"] is not None:
             curves[label] = (pt["cycle"].t, pt["cycle"].tau)
-    files["fig7_torques"] = figures.torques_over_period(curves, os.path.join(out, "fig7_torques.png"))
+    files["fig7_torques"] = _save(figures.torques_over_period(curves), out, "fig7_torques")
 
     # k_s study (paper Fig. 9).
-    from .cli import ks_study
-
     t0 = time.perf_counter()
-    ks_rows = ks_study(cfg, np.linspace(1.0, ks_max, nks), np.linspace(0.0, 180.0, pks), kks, "steady", jobs,
+    ks_rows = study.ks_study(cfg, np.linspace(1.0, ks_max, nks), np.linspace(0.0, 180.0, pks), kks, "steady", jobs,
                        os.path.join(out, "ks_study"), progress)
     ks_time = time.perf_counter() - t0
-    files["fig9_ks_study"] = figures.ks_curve(ks_rows, os.path.join(out, "fig9_ks_study.png"))
+    files["fig9_ks_study"] = _save(figures.ks_curve(ks_rows), out, "fig9_ks_study")
 
     t0 = time.perf_counter()
-    sens = sensitivity(cfg)
+    sens = study.sensitivity(cfg)
     sens_time = time.perf_counter() - t0
 
     bls, bes = bl["summary"], best["summary"]
@@ -191,7 +170,7 @@ def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: i
         "files": files,
     }
     write_json(os.path.join(out, "report.json"), {**summary, "provenance": provenance(cfg, argv)})
-    with open(os.path.join(out, "report.md"), "w") as fh:
+    with atomic_open(os.path.join(out, "report.md")) as fh:
         fh.write(markdown(summary))
     return summary
 
@@ -217,7 +196,7 @@ def markdown(s: dict) -> str:
         "# robodolphin report: Shen et al. (2012) reproduced",
         "",
         "All numbers below were computed by this run (`report.json` has them in full); the paper's",
-        "values are quoted from SPEC.md §7 for comparison only.",
+        "values are quoted from the paper (docs/model.md lists them) for comparison only.",
         "",
         "| quantity | paper | this project |",
         "|---|---|---|",
@@ -273,10 +252,10 @@ def markdown(s: dict) -> str:
         "## Why the numbers differ from the paper's",
         "",
         "- The paper leaves the stall angle, the Oswald factor, the fluke's profile drag and the",
-        "  buoyancy arm unstated; SPEC.md assumes alpha_stall = 15 deg, e = 1, C_Dx = 0.02, d = 0.01 m.",
+        "  buoyancy arm unstated; the model assumes alpha_stall = 15 deg, e = 1, C_Dx = 0.02, d = 0.01 m.",
         "  The steady cycle slides along the stall boundary (peak |alpha| = "
         f"{_fmt(bl['steady_peak_alpha_deg'], 3)} deg here), so the speed depends directly on alpha_stall.",
-        "- The body wave is mapped onto the robot as SPEC §5 defines (phase in the dolphin's metres,",
+        "- The body wave is mapped onto the robot as docs/model.md defines (phase in the dolphin's metres,",
         "  amplitude scaled to the robot); the paper does not state its mapping, and the fluke amplitude b",
         "  it fitted is not given.",
         "- The hard stall switch is integrated exactly: crossings are located by CVODE root finding and",

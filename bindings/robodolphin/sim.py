@@ -13,7 +13,7 @@ import numpy as np
 
 from . import _core
 from . import config as _config
-from . import gait as _gait
+from .gait.profile import FourierGait as _FourierGait
 
 SimulationError = _core.SimulationError
 MAX_SAMPLES = 2_000_000  # recorded samples per run (each holds ~60 numbers)
@@ -120,7 +120,7 @@ def simulate(
     cfg: dict | None = None,
     *,
     robot: "_core.Robot | None" = None,
-    gait: "_gait.FourierGait | _core.FourierGait | None" = None,
+    gait: "_FourierGait | _core.FourierGait | None" = None,
     periods: float | None = None,
     k_amp: float | None = None,
     psi_deg: float | None = None,
@@ -138,7 +138,7 @@ def simulate(
     """Simulate the robot swimming with a prescribed gait (or given joint torques).
 
     ``cfg`` is a configuration (default: the paper preset); ``robot`` and
-    ``gait`` override what it builds.  Starts "at rest" (SPEC §6) unless
+    ``gait`` override what it builds.  Starts "at rest" (docs/model.md) unless
     ``y0`` is given: (x, y, theta_1, u_1, u_2, u_3) in prescribed mode, (q, u)
     in torque-driven mode.  ``torques=(times, values)`` switches to the
     torque-driven mode: values (len(times), N-1) interpolated linearly; the
@@ -153,7 +153,7 @@ def simulate(
         gait = _config.gait(cfg, k_amp, psi_deg)
     elif k_amp is not None or psi_deg is not None:
         raise ValueError("k_amp/psi_deg modify the configuration's gait; pass them without gait=")
-    core_gait = _config.core_gait(gait) if isinstance(gait, _gait.FourierGait) else gait
+    core_gait = _config.core_gait(gait) if isinstance(gait, _FourierGait) else gait
     if core_gait.joints != robot.links - 1:
         raise ValueError(
             f"gait has {core_gait.joints} joints; the {robot.links}-link robot needs {robot.links - 1}"

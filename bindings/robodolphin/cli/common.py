@@ -1,0 +1,72 @@
+"""What every subcommand shares: options, loading the configuration, the output directory, printing."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+from typing import Sequence
+
+from .. import config as _config
+from ..evaluate import OBJECTIVES
+from ..writers import clean
+
+EXIT_USAGE = 2
+
+
+def add_common(p: argparse.ArgumentParser, out_required: bool = False) -> None:
+    p.add_argument("--config", metavar="F", help="TOML configuration (default: the paper preset)")
+    p.add_argument("--set", metavar="KEY=VALUE", action="append", default=[],
+                   help="override a value, e.g. hydro.alpha_stall_deg=12 (repeatable)")
+    p.add_argument("--out", metavar="DIR", required=out_required, help="output directory")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON on stdout")
+
+
+def add_ranges(p: argparse.ArgumentParser, k_default: str | None, psi_default: str) -> None:
+    if k_default is not None:
+        p.add_argument("--k-amp", metavar="START:STOP:COUNT", default=k_default,
+                       help=f"k_amp values, inclusive (default {k_default})")
+    p.add_argument("--psi-deg", metavar="START:STOP:COUNT", default=psi_default,
+                   help=f"psi values in degrees, inclusive (default {psi_default})")
+    p.add_argument("--objective", choices=OBJECTIVES, default="steady",
+                   help="speed to maximize: steady (limit cycle) or from-rest (n-period average)")
+    p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="threads (or Dask workers)")
+    p.add_argument("--backend", choices=("threads", "dask"), default="threads",
+                   help="threads in this process, or Dask workers (a LocalCluster without --scheduler)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler address (default: a LocalCluster)")
+    p.add_argument("--chunk", type=int, default=None,
+                   help="points per chunk: the unit of resume and of Dask work (default: one grid row)")
+    p.add_argument("--only-objective", action="store_true",
+                   help="compute only the --objective speed (faster; the other column is left empty)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+
+
+def load(args) -> dict:
+    return _config.load_config(args.config, args.set)
+
+
+def out_dir(args, default: str | None = None) -> str | None:
+    out = args.out or default
+    if out is not None:
+        os.makedirs(out, exist_ok=True)
+    return out
+
+
+def emit(args, summary: dict, lines: Sequence[str]) -> None:
+    if args.json:
+        print(json.dumps(clean(summary), indent=2))
+    else:
+        for line in lines:
+            print(line)
+
+
+def k_psi(args, cfg) -> tuple[float, float]:
+    """The gait's (k_amp, psi_deg): the flags, else the configuration's [gait] values."""
+    k = cfg["gait"]["k_amp"] if args.k_amp is None else args.k_amp
+    p = cfg["gait"]["psi_deg"] if args.psi_deg is None else args.psi_deg
+    if not math.isfinite(k) or k < 0:
+        raise _config.ConfigError(f"--k-amp (k_amp) must be finite and >= 0, got {k}")
+    if not math.isfinite(p):
+        raise _config.ConfigError(f"--psi-deg (psi_deg) must be finite, got {p}")
+    return float(k), float(p)

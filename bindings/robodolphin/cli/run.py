@@ -1,0 +1,111 @@
+"""``simulate`` and ``gait``: one gait, its run and its servo table."""
+
+from __future__ import annotations
+
+import os
+import time
+
+from .. import config as _config
+from .. import figures
+from .. import study
+from ..gait.export import gait_summary, write_joint_table
+from ..provenance import provenance
+from ..writers import write_json
+from .common import add_common, emit, k_psi, load, out_dir
+
+
+def cmd_simulate(args, argv) -> int:
+    cfg = load(args)
+    if args.periods is not None and not (0 < args.periods <= 1e5):
+        raise _config.ConfigError(f"--periods must be in (0, 1e5], got {args.periods}")
+    k, p = k_psi(args, cfg)
+    pt = study.study_point(cfg, k, p, periods=args.periods)
+    s = pt["summary"]
+    out = out_dir(args)
+    if out:
+        files = pt["result"].save(out)
+        links = pt["robot"].links
+        files["speeds_png"] = figures.save(figures.speeds_over_time(pt["result"]), os.path.join(out, "speeds.png"))
+        files["tracks_png"] = figures.save(figures.tracks(pt["result"], links), os.path.join(out, "tracks.png"))
+        if pt["cycle"] is not None:
+            c = pt["cycle"]
+            files["torques_png"] = figures.save(figures.torques_over_period({"": (c.t, c.tau)}),
+                                                os.path.join(out, "torques.png"))
+        modified = pt["gait"] if (k, p) != (1.0, 0.0) else None
+        files["joint_angles_png"] = figures.save(figures.joint_angles(_config.base_gait(cfg), modified=modified),
+                                                 os.path.join(out, "joint_angles.png"))
+        write_json(os.path.join(out, "summary.json"), {**s, "files": files, "provenance": provenance(cfg, argv)})
+    taus = ", ".join(f"{v:.4f}" for v in s["torque_amplitude"])
+    emit(args, s, [
+        f"simulate: k_amp={k:g} psi={p:g} deg, fluke amplitude {s['fluke_amplitude_deg']:.3f} deg",
+        f"  steady speed {s['steady_speed']:.5f} m/s ({s['steady_status']}), "
+        f"from rest over {s['periods']:g} periods {s['mean_speed_from_rest']:.5f} m/s, settle {s['settle_time_s']:.2f} s",
+        f"  torque amplitudes [{taus}] N m, mean power {s['mean_power_w']:.4f} W, CoT {s['cost_of_transport']:.4f}",
+        f"  {s['rhs_evals']} RHS evaluations, {s['wall_time_s'] * 1e3:.1f} ms" + (f"; wrote {out}" if out else ""),
+    ])
+    return 0
+
+
+def cmd_gait(args, argv) -> int:
+    cfg = load(args)
+    k, p = k_psi(args, cfg)
+    cfg["gait"]["k_amp"], cfg["gait"]["psi_deg"] = k, p
+    t0 = time.perf_counter()
+    base = _config.base_gait(cfg)
+    fit_time = time.perf_counter() - t0
+    cmd = _config.gait(cfg, k, p)
+    modified = k != 1.0 or p != 0.0
+    out = out_dir(args)
+    table = write_joint_table(cmd, os.path.join(out, "joint_table.csv"), samples=cfg["gait"]["samples"])
+    png = figures.save(figures.joint_angles(base, modified=cmd if modified else None),
+                       os.path.join(out, "joint_angles.png"))
+    summary = gait_summary(base)
+    summary["k_amp"], summary["psi_deg"] = k, p
+    csum = gait_summary(cmd)
+    summary["commanded_fluke_amplitude_deg"] = csum["fluke_amplitude_deg"]
+    summary["commanded_fluke_amplitude_rad"] = csum["fluke_amplitude_rad"]
+    summary["commanded_fluke_phase_deg"] = csum["phase_deg"][-1]
+    jpath = write_json(os.path.join(out, "gait.json"), {
+        "summary": summary,
+        "commanded": csum,
+        "coefficients": cmd.to_dict(),
+        "base_coefficients": base.to_dict(),
+        "config": cfg,
+        "joint_table": "smooth commanded profile evaluated at t_i = i T / M",
+        "provenance": provenance(cfg, argv),
+    })
+    summary["files"] = {"joint_table": table, "gait_json": jpath, "figure": png}
+    lines = [
+        f"gait: N = {len(cfg['robot']['length'])} links, f = {cfg['wave']['f']:g} Hz, "
+        f"M = {cfg['gait']['samples']} samples, H = {cfg['gait']['harmonics']} harmonics, fit residual "
+        f"{summary['fit_residual_rad']:.2e} rad ({fit_time:.3f} s)",
+        "joint   amplitude_deg   phase_deg",
+        *(f"theta{jn:<3d} {a:12.4f}   {ph:10.3f}"
+          for jn, a, ph in zip(summary["joints"], summary["amplitude_deg"], summary["phase_deg"])),
+        f"fluke amplitude b = {summary['fluke_amplitude_deg']:.4f} deg ({summary['fluke_amplitude_rad']:.6f} rad); "
+        "ks_max = 0.5 pi / b = " + (f"{summary['ks_max']:.4f}" if summary["ks_max"] is not None else "n/a"),
+    ]
+    if modified:
+        lines.append(f"commanded fluke: k_amp = {k:g}, psi = {p:g} deg -> amplitude "
+                     f"{csum['fluke_amplitude_deg']:.4f} deg")
+    lines.append(f"wrote {table}, {jpath}, {png}")
+    emit(args, summary, lines)
+    return 0
+
+
+def add_parsers(sub) -> None:
+    p = sub.add_parser("simulate", help="one gait: run from rest and the steady cycle")
+    add_common(p)
+    p.add_argument("--periods", type=float, default=None, help="from-rest run length (default sim.periods)")
+    p.add_argument("--k-amp", type=float, default=None, help="fluke amplitude factor (default gait.k_amp)")
+    p.add_argument("--psi-deg", type=float, default=None, help="fluke phase advance, degrees (default gait.psi_deg)")
+    p.set_defaults(func=cmd_simulate)
+
+    p = sub.add_parser("gait", help="fit the body wave; joint-angle table and figure")
+    add_common(p, out_required=True)
+    p.add_argument("--k-amp", metavar="K", type=float, default=None,
+                   help="fluke amplitude factor k_amp >= 0 (default: gait.k_amp)")
+    p.add_argument("--psi-deg", metavar="P", type=float, default=None,
+                   help="fluke phase advance psi in degrees (default: gait.psi_deg)")
+    p.set_defaults(func=cmd_gait)
+

@@ -1,0 +1,187 @@
+"""What one sweep point computes, and the row it becomes (docs/model.md, "Speeds and objectives").
+
+A point is a fluke modification (k_amp, psi) of the configuration's fitted
+gait.  The C++ core computes, threads releasing the GIL, the n-period average
+speed from rest and the periodic steady state (shooting, warm-started from the
+end of the from-rest run, or in steady-only sweeps from the previous point of
+the same warm-start chain).  :func:`evaluate_points` turns its records into
+rows with the columns of ``sweep.csv``; :func:`compute_chunk` is the same for
+one chunk on a worker process (robot and gait built once per process).
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from . import _core
+from . import config as _config
+
+OBJECTIVES = ("steady", "from-rest")
+G = 9.81  # m/s^2, in the cost of transport
+
+
+def columns(joints: int = 3) -> tuple[str, ...]:
+    """sweep.csv's columns: one torque-amplitude column per joint (3 for the paper's robot)."""
+    return (
+        "k_amp", "psi_deg", "fluke_amplitude_deg", "steady_speed", "mean_speed_from_rest",
+        *(f"tau{k}_amplitude" for k in range(1, joints + 1)), "mean_power_w", "cost_of_transport",
+        "settle_time_s", "mean_u2", "peak_alpha_deg", "status", "newton_iterations", "wall_time_s", "error",
+    )
+
+
+COLUMNS = columns(3)
+
+
+@dataclass(frozen=True)
+class SweepSettings:
+    """What a sweep computes; part of the resume check."""
+
+    steady: bool = True
+    from_rest: bool = True
+    from_rest_periods: float = 60.0
+    rtol: float = 1e-8
+    atol: float = 1e-10
+    steady_rtol: float = 1e-9
+    steady_atol: float = 1e-11
+    steady_tol: float = 1e-8
+    # Points per chunk: the unit of resume and of Dask work.  In steady-only
+    # sweeps each run of equal k_amp inside a chunk is a warm-start chain, so
+    # the chunking is part of what defines the numbers (never the thread count).
+    # 0: one grid row (the points sharing the first k_amp), within [8, 256].
+    chunk: int = 0
+
+    def as_dict(self) -> dict:
+        return dict(self.__dict__)
+
+
+def settings_from_config(cfg: dict, objective: str = "steady", both: bool = True,
+                         chunk: int | None = None) -> SweepSettings:
+    """Both objectives by default; both=False computes only the chosen one."""
+    if objective not in OBJECTIVES:
+        raise _config.ConfigError(f"objective must be one of {', '.join(OBJECTIVES)}, got {objective!r}")
+    if chunk is not None and not 0 <= chunk <= 100000:
+        raise _config.ConfigError(f"--chunk must be in [0, 100000] (0: one grid row), got {chunk}")
+    s = cfg["sim"]
+    return SweepSettings(
+        steady=both or objective == "steady",
+        from_rest=both or objective == "from-rest",
+        from_rest_periods=float(s["periods"]),
+        rtol=float(s["rtol"]),
+        atol=float(s["atol"]),
+        chunk=chunk or SweepSettings.chunk,
+    )
+
+
+def row_length(points: Sequence[tuple[float, float]]) -> int:
+    """Points sharing the first k_amp (a grid row), clamped to [8, 256]."""
+    n = 1
+    while n < len(points) and points[n][0] == points[0][0]:
+        n += 1
+    return min(256, max(8, n))
+
+
+def chain_ids(points: Sequence[tuple[float, float]], first_index: int) -> list[int]:
+    """Warm-start chains of one chunk: each run of equal k_amp, named by the
+    grid index of its first point."""
+    ids, start = [], first_index
+    for j, p in enumerate(points):
+        if j > 0 and p[0] != points[j - 1][0]:
+            start = first_index + j
+        ids.append(start)
+    return ids
+
+
+def cost_of_transport(power: float, total_mass: float, speed: float) -> float:
+    """Mean joint power over (m_total g |speed|); NaN when the speed is zero or unknown."""
+    if not speed or not math.isfinite(speed) or not math.isfinite(power):
+        return math.nan
+    return power / (total_mass * G * abs(speed))
+
+
+def _row(rec: dict, total_mass: float, joints: int) -> dict:
+    st = rec["steady"] or {}
+    ok = bool(st) and st.get("status") != "failed"
+    steady_speed = st["mean_speed"] if ok else math.nan
+    # Torques on the steady cycle; from the run's last period when only from-rest is computed.
+    taus = (st.get("torque_amplitude") or []) if st else (rec["torque_amplitude_from_rest"] or [])
+    power = st["mean_power"] if ok else math.nan
+    speed_for_cot = steady_speed if st else rec["mean_speed_from_rest"]
+    row = {
+        "k_amp": rec["k_amp"],
+        "psi_deg": math.degrees(rec["psi"]),
+        "fluke_amplitude_deg": math.degrees(rec["fluke_amplitude"]),
+        "steady_speed": steady_speed,
+        "mean_speed_from_rest": rec["mean_speed_from_rest"],
+        "mean_power_w": power,
+        "cost_of_transport": cost_of_transport(power, total_mass, speed_for_cot),
+        "settle_time_s": rec["settle_time"],
+        "mean_u2": st["mean_u2"] if ok else math.nan,
+        "peak_alpha_deg": math.degrees(st["peak_alpha"]) if ok else math.nan,
+        "status": st["status"] if st else ("error" if rec["error"] else "ok"),
+        "newton_iterations": st.get("iterations", 0) if st else 0,
+        "wall_time_s": rec["wall_time"],
+        "error": rec["error"],
+    }
+    for k in range(joints):
+        row[f"tau{k + 1}_amplitude"] = taus[k] if k < len(taus) else math.nan
+    return row
+
+
+def evaluate_points(
+    robot, base_gait, points: Sequence[tuple[float, float]], settings: SweepSettings, threads: int = 1,
+    chains: Sequence[int] | None = None,
+) -> list[dict]:
+    """Compute the rows of the given (k_amp, psi_deg) points (C++, GIL released).
+
+    chains: optional warm-start chain id per point (used in steady-only sweeps).
+    """
+    if not points:
+        return []
+    k = np.array([p[0] for p in points], dtype=float)
+    psi = np.radians([p[1] for p in points])
+    chain = None
+    if chains is not None and not settings.from_rest:
+        chain = np.asarray(chains, dtype=np.int64)
+    recs = _core.sweep(
+        robot, base_gait, k, psi,
+        steady=settings.steady, from_rest=settings.from_rest,
+        from_rest_periods=settings.from_rest_periods, rtol=settings.rtol, atol=settings.atol,
+        steady_rtol=settings.steady_rtol, steady_atol=settings.steady_atol,
+        steady_tol=settings.steady_tol, threads=threads, chain=chain,
+    )
+    rows = [_row(r, robot.total_mass, robot.links - 1) for r in recs]
+    # The row keeps the requested psi exactly (not radians round-tripped).
+    for row, p in zip(rows, points):
+        row["k_amp"], row["psi_deg"] = float(p[0]), float(p[1])
+    return rows
+
+
+def objective_value(row: dict, objective: str) -> float:
+    v = row["steady_speed"] if objective == "steady" else row["mean_speed_from_rest"]
+    return v if v is not None and math.isfinite(v) else -math.inf
+
+
+@functools.lru_cache(maxsize=8)
+def _built(cfg_json: str):
+    cfg = json.loads(cfg_json)
+    return _config.robot(cfg), _config.core_gait(_config.base_gait(cfg))
+
+
+def compute_chunk(cfg_json: str, settings: dict, first_index: int,
+                  chunk: Sequence[Sequence[float]]) -> list[dict]:
+    """The rows of one chunk of a sweep, on one thread (what a worker process runs).
+
+    ``cfg_json`` is the configuration as JSON (the cache key of the built robot
+    and gait), ``settings`` a :class:`SweepSettings` as a dict, ``first_index``
+    the grid index of the chunk's first point (it names the warm-start chains).
+    """
+    robot, base = _built(cfg_json)
+    points = [(float(k), float(p)) for k, p in chunk]
+    return evaluate_points(robot, base, points, SweepSettings(**settings), threads=1,
+                           chains=chain_ids(points, first_index))

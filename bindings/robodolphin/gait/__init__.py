@@ -1,0 +1,87 @@
+"""Gait: Romanenko's dolphin body wave fitted onto the robot's link chain.
+
+The model is described in docs/model.md ("Gait").  The package is pure
+NumPy/SciPy and imports nothing else from robodolphin; each module holds one
+step of the way from the wave to the servo table:
+
+- :mod:`.wave`: the body wave and its mapping onto the robot (:class:`WaveParams`,
+  :class:`RobotWave`);
+- :mod:`.fit`: the link-based fit at M instants (:func:`sample_gait`,
+  :class:`GaitSamples`, :func:`chain_points`);
+- :mod:`.profile`: the smooth periodic profiles (:class:`FourierGait`, the fluke
+  modification, :func:`fit_gait`);
+- :mod:`.export`: the servo joint table and the summary.
+
+The configuration (``[robot]``, ``[wave]``, ``[gait]``) is read by
+:mod:`robodolphin.config`, the joint-angle figure is
+:func:`robodolphin.figures.joint_angles` and the command is ``robodolphin gait``.
+"""
+
+from __future__ import annotations
+
+import warnings
+from typing import Any
+
+from ._checks import MIN_SAMPLES
+from .export import gait_summary, write_joint_table
+from .fit import DEFAULT_SAMPLES, GaitSamples, chain_points, sample_gait
+from .profile import DEFAULT_HARMONICS, TRUNCATION_ERROR_BOUND, FourierGait, fit_gait
+from .wave import DEFAULT_ROBOT_LENGTHS, RobotWave, WaveParams, robot_wave_slope, robot_wave_y
+
+__all__ = [
+    "DEFAULT_ROBOT_LENGTHS",
+    "DEFAULT_SAMPLES",
+    "DEFAULT_HARMONICS",
+    "MIN_SAMPLES",
+    "TRUNCATION_ERROR_BOUND",
+    "WaveParams",
+    "RobotWave",
+    "robot_wave_y",
+    "robot_wave_slope",
+    "GaitSamples",
+    "chain_points",
+    "sample_gait",
+    "FourierGait",
+    "fit_gait",
+    "write_joint_table",
+    "gait_summary",
+]
+
+
+# --- names that moved out of this module (kept for one release) ---------------------
+
+def _plot_joint_angles(gait, path, modified=None):
+    from .. import figures
+
+    return figures.save(figures.joint_angles(gait, modified=modified), path)
+
+
+def _main(argv=None):
+    from .. import cli
+
+    return cli.main(["gait", *(argv or [])])
+
+
+def _moved() -> dict[str, tuple[str, Any]]:
+    from .. import config
+
+    return {
+        "load_config": ("robodolphin.load_config", config.load_config),
+        "apply_overrides": ("robodolphin.config.apply_overrides", config.apply_overrides),
+        "read_toml": ("robodolphin.config.read_toml", config.read_toml),
+        "DEFAULT_CONFIG": ("robodolphin.config.default_config()", config.default_config()),
+        "plot_joint_angles": ("robodolphin.figures.joint_angles (returns a Figure)", _plot_joint_angles),
+        "main": ("the `robodolphin gait` command (robodolphin.cli.main)", _main),
+    }
+
+
+_MOVED = ("load_config", "apply_overrides", "read_toml", "DEFAULT_CONFIG", "plot_joint_angles", "main")
+
+
+def __getattr__(name: str):
+    if name in _MOVED:
+        new, value = _moved()[name]
+        warnings.warn(f"robodolphin.gait.{name} is deprecated and will be removed in the next release; "
+                      f"use {new}", DeprecationWarning, stacklevel=2)
+        return value
+    raise AttributeError(f"module 'robodolphin.gait' has no attribute {name!r}")

@@ -1,0 +1,119 @@
+"""What the studies compute: one study point, the k_s study, the sensitivity table.
+
+These are the computations behind ``robodolphin simulate``, ``ks-study`` and
+``report`` (docs/model.md, "Speed optimization"); the CLI only parses and
+prints, the report only arranges and draws.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import os
+from typing import Sequence
+
+import numpy as np
+
+from . import _core
+from . import config as _config
+from . import sweep as _sweep
+from .evaluate import cost_of_transport
+from .gait.export import gait_summary
+from .sim import simulate
+
+# The values the model assumes (the paper does not state them), each varied alone.
+SENSITIVITY = (
+    ("hydro.alpha_stall_deg", (12.0, 15.0, 18.0)),
+    ("hydro.C_Dx", (0.0, 0.02, 0.05)),
+    ("hydro.e", (0.8, 1.0)),
+    ("hydro.d", (0.005, 0.01, 0.02)),
+)
+
+
+def study_point(cfg: dict, k_amp: float, psi_deg: float, periods: float | None = None,
+                samples_per_period: int | None = None) -> dict:
+    """One gait end to end: the run from rest, the steady cycle, and their figures' data."""
+    robot = _config.robot(cfg)
+    g = _config.gait(cfg, k_amp, psi_deg)
+    res = simulate(cfg, robot=robot, gait=g, periods=periods, samples_per_period=samples_per_period)
+    cg = _config.core_gait(g)
+    st = _core.steady_state(robot, cg, guess=res.summary["y_end"][2:])
+    cycle = None
+    if st["status"] != "failed":
+        z = st["z"]
+        cycle = simulate(cfg, robot=robot, gait=g, periods=1, samples_per_period=200, y0=[0.0, 0.0, *z])
+    ok = st["status"] != "failed"
+    speed = st["mean_speed"] if ok else math.nan
+    power = st["mean_power"] if ok else math.nan
+    summary = {
+        "k_amp": k_amp,
+        "psi_deg": psi_deg,
+        "steady_speed": speed,
+        "mean_speed_from_rest": res.summary["mean_speed"],
+        "periods": res.summary["duration"] / res.summary["period"],
+        "torque_amplitude": st["torque_amplitude"] if ok else [math.nan] * (robot.links - 1),
+        "torque_amplitude_from_rest_last_period": res.summary["torque_amplitude"],
+        "settle_time_s": res.summary["settle_time"],
+        "fluke_amplitude_deg": gait_summary(g)["fluke_amplitude_deg"],
+        "mean_power_w": power,
+        "cost_of_transport": cost_of_transport(power, robot.total_mass, speed),
+        "steady_status": st["status"],
+        "steady_newton_iterations": st["iterations"],
+        "steady_mean_u2": st["mean_u2"],
+        "steady_peak_alpha_deg": math.degrees(st["peak_alpha"]) if ok else math.nan,
+        "period_s": res.summary["period"],
+        "period_mean_speed": res.summary["period_mean_speed"],
+        "rhs_evals": res.summary["rhs_evals"],
+        "stall_switches": res.summary["stall_switches"],
+        "wall_time_s": res.summary["wall_time"],
+    }
+    if st["message"]:
+        summary["steady_message"] = st["message"]
+    return {"summary": summary, "result": res, "cycle": cycle, "gait": g, "robot": robot}
+
+
+def bounds(k_vals: Sequence[float], p_vals: Sequence[float]) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The optimizer's box: the grid's extent."""
+    return (float(min(k_vals)), float(max(k_vals))), (float(min(p_vals)), float(max(p_vals)))
+
+
+def ks_max(cfg: dict) -> float:
+    """0.5 pi / b: the k_s that lets the fluke's amplitude b reach 90 degrees."""
+    return 0.5 * math.pi / gait_summary(_config.base_gait(cfg))["fluke_amplitude_rad"]
+
+
+def ks_study(cfg: dict, ks_values, psi_vals, k_count: int, objective: str, jobs: int, out: str | None,
+             progress: bool, backend: str = "threads", scheduler: str | None = None,
+             settings: "_sweep.SweepSettings | None" = None) -> list[dict]:
+    """For each k_s: sweep k_amp in [0, k_s] x psi, refine; and amplitude scaling alone."""
+    settings = settings or _sweep.settings_from_config(cfg, objective)
+    rows = []
+    for i, ks in enumerate(ks_values):
+        k_vals = np.linspace(0.0, ks, k_count)
+        pts = _sweep.grid_points(k_vals, psi_vals)
+        sub = os.path.join(out, f"ks_{i:02d}") if out else None
+        grid = _sweep.run_sweep(cfg, pts, settings, jobs=jobs, out_dir=sub, progress=progress,
+                                backend=backend, scheduler=scheduler, label=f"k_s={ks:.3g}",
+                                meta_extra={"k_s": float(ks)})
+        opt = _sweep.optimize(cfg, grid, objective, bounds(k_vals, psi_vals), settings)
+        scale = _sweep.evaluate_points(_config.robot(cfg), _config.core_gait(_config.base_gait(cfg)),
+                                       [(float(ks), 0.0)], settings)[0]
+        rows.append({
+            "k_s": float(ks), "optimized_speed": opt["speed"], "k_amp": opt["k_amp"], "psi_deg": opt["psi_deg"],
+            "scaling_only_speed": _sweep.objective_value(scale, objective),
+        })
+    return rows
+
+
+def sensitivity(cfg: dict) -> list[dict]:
+    """Baseline steady speed and torque amplitudes with one assumed value changed."""
+    rows = []
+    for key, values in SENSITIVITY:
+        section, name = key.split(".")
+        for v in values:
+            c = copy.deepcopy(cfg)
+            c[section][name] = v
+            st = _core.steady_state(_config.robot(c), _config.core_gait(_config.gait(c, 1.0, 0.0)))
+            rows.append({"key": key, "value": v, "steady_speed": st["mean_speed"],
+                         "torque_amplitude": st["torque_amplitude"], "status": st["status"]})
+    return rows

@@ -1,0 +1,38 @@
+"""Fixtures shared by the test modules."""
+
+import pytest
+
+from robodolphin import gait
+
+
+@pytest.fixture(scope="session")
+def default_gait():
+    """The paper robot's fitted gait (default wave, M = 100, H = 12)."""
+    return gait.fit_gait([0.36, 0.10, 0.10, 0.12])
+
+
+@pytest.fixture(scope="session")
+def cfg_fast():
+    """The paper preset with a 10-period run from rest (keeps sweeps short)."""
+    import robodolphin as rd
+
+    return rd.load_config(overrides=["sim.periods=10"])
+
+
+@pytest.fixture(scope="session")
+def robot():
+    import robodolphin as rd
+
+    return rd.config.robot(rd.load_config())
+
+
+@pytest.fixture(scope="session")
+def reference_sweep(tmp_path_factory):
+    """An uninterrupted CLI sweep of the resume grid (2 threads): (out_dir, summary)."""
+    import json
+
+    from helpers import SWEEP_CMD, run_ok
+
+    out = tmp_path_factory.mktemp("reference")
+    summary = json.loads(run_ok([*SWEEP_CMD, "--jobs", "2", "--out", out]).stdout)
+    return out, summary

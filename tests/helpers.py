@@ -1,0 +1,120 @@
+"""Helpers shared by the sweep, CLI and backend tests: running the console script, comparing results."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+EXE = str(Path(sys.executable).with_name("robodolphin"))
+FAST = ["--set", "sim.periods=10"]  # a 10-period run from rest keeps the CLI runs short
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+DOC_COLUMNS = [
+    "k_amp", "psi_deg", "fluke_amplitude_deg", "steady_speed", "mean_speed_from_rest",
+    "tau1_amplitude", "tau2_amplitude", "tau3_amplitude", "mean_power_w", "cost_of_transport",
+    "settle_time_s", "mean_u2", "peak_alpha_deg", "status", "newton_iterations", "wall_time_s", "error",
+]
+
+# The grid shared by the resume tests (threads and Dask) and their reference run.
+GRID_K = "0.5:1:4"
+GRID_PSI = "0:50:6"
+GRID_TOTAL = 4 * 6
+SWEEP_CMD = ["sweep", *FAST, "--k-amp", GRID_K, "--psi-deg", GRID_PSI, "--chunk", "2", "--no-progress", "--json"]
+
+
+def run_cli(args, *, cwd=None, timeout=300):
+    return subprocess.run([EXE, *map(str, args)], capture_output=True, text=True, cwd=cwd, timeout=timeout)
+
+
+def run_ok(args, **kw):
+    p = run_cli(args, **kw)
+    assert p.returncode == 0, f"robodolphin {' '.join(map(str, args))} exited {p.returncode}:\n{p.stderr}"
+    return p
+
+
+def run_json(args, **kw):
+    p = run_ok([*args, "--json"] if "--json" not in args else args, **kw)
+    return json.loads(p.stdout)
+
+
+def is_png(path) -> bool:
+    path = Path(path)
+    return path.is_file() and path.stat().st_size > 100 and path.read_bytes()[:8] == PNG_MAGIC
+
+
+def read_csv(path):
+    with open(path, newline="") as fh:
+        rows = list(csv.reader(fh))
+    return rows[0], rows[1:]
+
+
+def complete_data_lines(text: str) -> list[str]:
+    """The data lines of a CSV text that end with a newline (header dropped)."""
+    lines = text.splitlines(keepends=True)
+    return [ln for ln in lines[1:] if ln.endswith("\n")]
+
+
+def assert_same_except_wall_time(path_a, path_b):
+    ha, ra = read_csv(path_a)
+    hb, rb = read_csv(path_b)
+    assert ha == hb
+    assert len(ra) == len(rb)
+    wall = ha.index("wall_time_s")
+    for i, (a, b) in enumerate(zip(ra, rb)):
+        a2 = [v for j, v in enumerate(a) if j != wall]
+        b2 = [v for j, v in enumerate(b) if j != wall]
+        assert a2 == b2, f"row {i} differs:\n{a}\n{b}"
+
+
+def same_value(a, b) -> bool:
+    if isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b):
+        return True
+    return a == b
+
+
+def assert_rows_equal(rows_a, rows_b):
+    assert len(rows_a) == len(rows_b)
+    for i, (a, b) in enumerate(zip(rows_a, rows_b)):
+        assert set(a) == set(b)
+        diff = {c: (a[c], b[c]) for c in a if c != "wall_time_s" and not same_value(a[c], b[c])}
+        assert not diff, f"row {i} ({a['k_amp']}, {a['psi_deg']}) differs: {diff}"
+
+
+def run_and_kill(args, csv_path: Path, stderr_path: Path, timeout=120) -> str:
+    """Start a sweep in its own session, SIGKILL the whole session once sweep.csv
+    holds a data row, and return the file's text at the kill."""
+    with open(stderr_path, "w") as err:
+        proc = subprocess.Popen([EXE, *args], stdout=subprocess.DEVNULL, stderr=err, start_new_session=True)
+    pgid = proc.pid
+    deadline = time.monotonic() + timeout
+    try:
+        while proc.poll() is None and time.monotonic() < deadline:
+            if csv_path.exists() and len(complete_data_lines(csv_path.read_text())) >= 1:
+                os.killpg(pgid, signal.SIGKILL)
+                break
+            time.sleep(0.003)
+        else:
+            if proc.poll() is None:
+                os.killpg(pgid, signal.SIGKILL)
+        proc.wait(timeout=30)
+    finally:
+        # Reap the whole session (Dask worker processes included).
+        t_end = time.monotonic() + 15
+        while time.monotonic() < t_end:
+            try:
+                os.killpg(pgid, signal.SIGKILL)
+            except ProcessLookupError:
+                break
+            time.sleep(0.05)
+    assert proc.returncode == -signal.SIGKILL, (
+        f"the sweep was not killed midway (exit {proc.returncode}); stderr:\n{stderr_path.read_text()}"
+    )
+    return csv_path.read_text()

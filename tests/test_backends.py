@@ -1,0 +1,64 @@
+"""The Dask backend (LocalCluster, 2 worker processes) equals the threads backend, resumes after
+being killed, and loses nothing when a worker dies mid-chunk."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from robodolphin import sweep as sw
+from helpers import (
+    GRID_TOTAL, SWEEP_CMD, assert_rows_equal, assert_same_except_wall_time, complete_data_lines, run_and_kill, run_ok,
+)
+
+
+# --------------------------------------------------------------------------
+# 7. the Dask backend
+# --------------------------------------------------------------------------
+def _have_dask() -> bool:
+    try:
+        import dask.distributed  # noqa: F401  (probe only)
+    except ImportError:
+        return False
+    return True
+
+
+@pytest.mark.skipif(not _have_dask(), reason="dask[distributed] is not installed")
+def test_dask_backend_equals_threads_and_resumes_after_kill(tmp_path, reference_sweep):
+    ref_dir, _ = reference_sweep
+    out = tmp_path / "dask"
+    csv_path = out / "sweep.csv"
+    cmd = [*SWEEP_CMD, "--backend", "dask", "--jobs", "2", "--out", str(out)]
+
+    at_kill = run_and_kill(cmd, csv_path, tmp_path / "stderr.txt")
+    done_lines = complete_data_lines(at_kill)
+    assert at_kill.endswith("\n")
+    assert 1 <= len(done_lines) < GRID_TOTAL
+
+    s = json.loads(run_ok(cmd).stdout)
+    assert s["backend"] == "dask"
+    assert s["resumed"] == len(done_lines)
+    assert s["computed"] == GRID_TOTAL - len(done_lines)
+    final_lines = set(complete_data_lines(csv_path.read_text()))
+    assert all(ln in final_lines for ln in done_lines)
+    # Every row was computed on a Dask worker; the numbers equal the threads backend's.
+    assert_same_except_wall_time(csv_path, ref_dir / "sweep.csv")
+
+
+def test_dask_worker_dying_mid_chunk_loses_nothing(tmp_path, cfg_fast, monkeypatch):
+    """A worker that dies mid-chunk (fault injection: it computes one point and
+    exits) has its chunk redone by Dask; the sweep completes with the threads
+    backend's numbers and every chunk finished before is kept."""
+    from robodolphin.backends import dask as dask_backend
+
+    marker = tmp_path / "killed"
+    monkeypatch.setenv(dask_backend.KILL_ONCE_ENV, str(marker))
+    settings = sw.settings_from_config(cfg_fast, "steady", both=False, chunk=2)
+    pts = sw.grid_points([0.5, 1.0], [0.0, 20.0, 40.0, 60.0])
+    ref = sw.run_sweep(cfg_fast, pts, settings, jobs=1, progress=False)
+    rows = sw.run_sweep(cfg_fast, pts, settings, jobs=2, out_dir=str(tmp_path / "dask"), progress=False,
+                        backend="dask")
+    assert marker.exists(), "the fault was not injected: no worker died"
+    assert_rows_equal(rows, ref)
+    assert len(sw.read_rows(str(tmp_path / "dask" / "sweep.csv"))) == len(pts)

@@ -1,0 +1,69 @@
+"""robodolphin.config: the one configuration loader (TOML files, --set overrides, validation)."""
+
+import tomllib
+from pathlib import Path
+
+import pytest
+
+import robodolphin as rd
+from robodolphin import config, gait
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def test_packaged_preset_is_configs_paper_toml():
+    with open(REPO / "configs" / "paper.toml", "rb") as fh:
+        source = tomllib.load(fh)
+    cfg = rd.default_config()
+    for section, table in source.items():
+        assert cfg[section] == table, section
+
+
+def test_gait_defaults_are_the_presets():
+    cfg = rd.default_config()
+    assert gait.WaveParams().to_dict() == cfg["wave"]
+    assert (gait.DEFAULT_SAMPLES, gait.DEFAULT_HARMONICS) == (cfg["gait"]["samples"], cfg["gait"]["harmonics"])
+    assert list(gait.DEFAULT_ROBOT_LENGTHS) == cfg["robot"]["length"]
+
+
+def test_file_and_overrides(tmp_path):
+    p = tmp_path / "c.toml"
+    p.write_text("[hydro]\nd = 0.02\n[wave]\nf = 2.0\n")
+    cfg = rd.load_config(p, ["hydro.C_Dx=0.05", 'hydro.plate_model="sin"'])
+    assert (cfg["hydro"]["d"], cfg["wave"]["f"], cfg["hydro"]["C_Dx"]) == (0.02, 2.0, 0.05)
+    assert cfg["hydro"]["plate_model"] == "sin"
+
+
+@pytest.mark.parametrize("text,key", [
+    ("[wave]\nspeed = 4.3\n", "wave.speed"),
+    ("[nope]\nx = 1\n", "nope"),
+    ("robot = 3\n", "robot"),
+    ("[hydro\n", "invalid TOML"),
+])
+def test_bad_files_name_the_key_or_the_file(tmp_path, text, key):
+    p = tmp_path / "bad.toml"
+    p.write_text(text)
+    with pytest.raises(rd.ConfigError, match=key):
+        rd.load_config(p)
+
+
+def test_missing_file_names_the_file(tmp_path):
+    with pytest.raises(rd.ConfigError, match="missing.toml"):
+        rd.load_config(tmp_path / "missing.toml")
+
+
+@pytest.mark.parametrize("literal,value", [("1.5", 1.5), ("[0.3, 0.1]", [0.3, 0.1]), ('"sin"', "sin"),
+                                           ("true", True), ("[1, 2.5]", [1, 2.5])])
+def test_parse_literal(literal, value):
+    assert config.parse_literal("k", literal) == value
+
+
+def test_parse_literal_refuses_bare_words():
+    with pytest.raises(rd.ConfigError, match="strings need quotes"):
+        config.parse_literal("hydro.plate_model", "sin")
+
+
+def test_gait_errors_name_the_configuration_key():
+    cfg = rd.load_config(overrides=["gait.harmonics=50"])
+    with pytest.raises(rd.ConfigError, match="gait.harmonics"):
+        config.base_gait(cfg)
