@@ -1,4 +1,4 @@
-"""Symbolic model of the planar N-link dolphin chain (SPEC.md §1-§2).
+"""Symbolic model of the planar N-link dolphin chain (docs/model.md §2-§3).
 
 The robot is data: the number of links and, per link, symbols for mass, length,
 z-inertia, mass-centre fraction c_i and hydrodynamic-centre fraction h_i.

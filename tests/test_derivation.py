@@ -1,6 +1,6 @@
 """Tests of the symbolic derivation (derive/) and the C++ it emits (generated/).
 
-SPEC.md §1-§2 (bodies, frames, coordinates, Kane's equations) and §8 (Table 1).
+docs/model.md §2-§3 (bodies, frames, coordinates, Kane's equations) and §9 (Table 1).
 
 * regeneration reproduces the committed generated/ byte for byte, whatever the
   hash seed, and every file carries its banner and manifest hashes;
@@ -370,7 +370,7 @@ def test_generated_model_rejects_wrong_sizes(core):
 # 3. physics checks independent of the SymPy comparison
 # --------------------------------------------------------------------------
 def hand_positions(q, p, n):
-    """SPEC §1 geometry written out by hand (numpy, no SymPy)."""
+    """docs/model.md §2 geometry written out by hand (numpy, no SymPy)."""
     m = p.reshape(n, 5)
     L, c, h = m[:, 1], m[:, 3], m[:, 4]
     phi = np.cumsum(q[2:])

@@ -1,7 +1,7 @@
 """Tests of the independent NumPy reference model (benchmarks/numpy_reference.py).
 
 The checks use independent routes wherever possible: positions by an explicit
-walk down the chain written from SPEC §1, velocities by complex-step
+walk down the chain written from docs/model.md §2, velocities by complex-step
 differentiation of those positions, the velocity-product terms by Lagrange's
 equations with finite-difference derivatives of M, and hand-evaluated formulas
 for the loads.
@@ -61,7 +61,7 @@ def chain_velocities(p, q, u, h=1e-30):
 
 
 def _points_xy(p, q):
-    """Nose, J_k, G_i, H_i by walking down the chain as SPEC §1 states it (works for complex q)."""
+    """Nose, J_k, G_i, H_i by walking down the chain as docs/model.md §2 states it (works for complex q)."""
     L, c, hh = p["length"], p["mass_centre"], p["hydro_centre"]
     N = len(L)
     x, y = q[0], q[1]
@@ -131,7 +131,7 @@ def test_mass_matrix_symmetric_positive_definite(N):
         assert M.shape == (N + 2, N + 2)
         np.testing.assert_allclose(M, M.T, rtol=0, atol=1e-15 * np.abs(M).max())
         assert np.linalg.eigvalsh(M).min() > 0.0
-        # SPEC §2: M11 = M22 = sum m_i, M12 = 0
+        # docs/model.md §3: M11 = M22 = sum m_i, M12 = 0
         assert M[0, 0] == pytest.approx(sum(m.m)) and M[1, 1] == pytest.approx(sum(m.m))
         assert M[0, 1] == 0.0
 
@@ -151,7 +151,7 @@ def test_kinetic_energy_matches_link_sum(N):
 
 
 def test_paper_mass_matrix_entries():
-    """Two of the entries SPEC §2 spells out (paper's X44, X66 corrected)."""
+    """Two of the entries docs/model.md §3 spells out (paper's X44, X66 corrected)."""
     p = nr.load_params()
     m = nr.ReferenceModel(p)
     M = m.mass_matrix(np.zeros(6))
@@ -335,7 +335,7 @@ def test_fluke_lift_gives_thrust_both_strokes(w):
 
 
 def test_fluke_hand_check_5_and_30_degrees():
-    """Hand-evaluated SPEC §4 formulas with the paper's numbers, on a tilted body."""
+    """Hand-evaluated docs/model.md §5 formulas with the paper's numbers, on a tilted body."""
     p = nr.load_params()
     m = nr.ReferenceModel(p)
     angles = np.array([0.3, -0.2, 0.25, 0.4])

@@ -1,0 +1,148 @@
+"""The package's layout: one concept per module, imports that run one way, a model document of its own.
+
+The import graph is read from the source with ``ast`` (nothing is imported, so
+no import side effects): every ``import`` and ``from ... import`` anywhere in a
+module, at module level or inside a function, is an edge to the module it
+names (``from pkg import name`` is an edge to ``pkg.name`` when that is a
+module, else to ``pkg``).
+"""
+
+from __future__ import annotations
+
+import ast
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+PACKAGE = REPO / "bindings" / "robodolphin"
+# derive/ is installed as robodolphin.derive (CMakeLists.txt).
+SOURCES = {"robodolphin": PACKAGE, "robodolphin.derive": REPO / "derive"}
+MAX_LINES = 500
+
+
+def modules() -> dict[str, Path]:
+    out = {}
+    for prefix, root in SOURCES.items():
+        for path in sorted(root.rglob("*.py")):
+            rel = path.relative_to(root).with_suffix("").parts
+            if rel[-1] == "__init__":
+                rel = rel[:-1]
+            out[".".join((prefix, *rel))] = path
+    return out
+
+
+def is_package(name: str, mods: dict[str, Path]) -> bool:
+    return mods[name].name == "__init__.py"
+
+
+def imports_of(name: str, mods: dict[str, Path]) -> set[str]:
+    tree = ast.parse(mods[name].read_text())
+    package = name if is_package(name, mods) else name.rpartition(".")[0]
+    known = set(mods) | {"robodolphin._core"}
+    out = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                if alias.name.split(".")[0] == "robodolphin":
+                    out.add(alias.name)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                parts = package.split(".")
+                base = ".".join(parts[: len(parts) - node.level + 1])
+                if node.module:
+                    base = f"{base}.{node.module}"
+            else:
+                base = node.module or ""
+            if base.split(".")[0] != "robodolphin":
+                continue
+            for alias in node.names:
+                sub = f"{base}.{alias.name}"
+                out.add(sub if sub in known else base)
+    out.discard(name)
+    return out
+
+
+def graph() -> dict[str, set[str]]:
+    mods = modules()
+    return {m: imports_of(m, mods) for m in mods}
+
+
+def find_cycle(g: dict[str, set[str]]) -> list[str] | None:
+    state: dict[str, int] = {}
+    stack: list[str] = []
+
+    def visit(n):
+        state[n] = 1
+        stack.append(n)
+        for m in sorted(g.get(n, ())):
+            if state.get(m) == 1:
+                return stack[stack.index(m):] + [m]
+            if state.get(m) is None:
+                found = visit(m)
+                if found:
+                    return found
+        stack.pop()
+        state[n] = 2
+        return None
+
+    for n in sorted(g):
+        if state.get(n) is None:
+            found = visit(n)
+            if found:
+                return found
+    return None
+
+
+def test_the_cycle_finder_finds_a_cycle():
+    assert find_cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
+    assert find_cycle({"a": {"b"}, "b": {"c"}, "c": set()}) is None
+
+
+def test_no_import_circle_in_the_package():
+    g = graph()
+    assert "robodolphin.sweep" in g and "robodolphin.cli" in g, sorted(g)
+    assert find_cycle(g) is None, " -> ".join(find_cycle(g))
+
+
+def test_the_edges_the_layout_promises():
+    g = graph()
+    # Backends receive an evaluator: they import nothing of the package.
+    for name in ("robodolphin.backends.threads", "robodolphin.backends.dask"):
+        assert g[name] == set(), (name, g[name])
+    # The gait package is pure NumPy/SciPy; only its deprecation shims reach outside it.
+    for name, deps in g.items():
+        if name.startswith("robodolphin.gait.") and name != "robodolphin.gait.__main__":
+            assert all(d.startswith("robodolphin.gait") for d in deps), (name, deps)
+    # Only the command line (and the deprecated `python -m robodolphin.gait`) imports the command line.
+    for name, deps in g.items():
+        if not name.startswith("robodolphin.cli") and name not in ("robodolphin.__main__", "robodolphin.gait",
+                                                                   "robodolphin.gait.__main__"):
+            assert not any(d.startswith("robodolphin.cli") for d in deps), (name, deps)
+    assert "robodolphin.study" in g["robodolphin.report"]
+    # One configuration reader: nothing but config imports tomllib.
+    for name, path in modules().items():
+        if name != "robodolphin.config":
+            assert "tomllib" not in path.read_text(), name
+
+
+def test_each_module_is_small():
+    sizes = {name: len(path.read_text().splitlines()) for name, path in modules().items()}
+    big = {n: s for n, s in sizes.items() if s > MAX_LINES}
+    assert not big, big
+
+
+def test_the_model_document_is_in_the_repository():
+    doc = REPO / "docs" / "model.md"
+    assert doc.is_file() and len(doc.read_text().splitlines()) > 100
+    assert "docs/model.md" in (REPO / "README.md").read_text()
+
+
+@pytest.mark.skipif(shutil.which("git") is None or not (REPO / ".git").exists(), reason="needs a git checkout")
+def test_nothing_points_outside_the_repository_for_the_model():
+    needle = "shared/" + "SPEC"
+    out = subprocess.run(["git", "grep", "-n", needle, "--", ".", ":!tests/test_architecture.py"],
+                         cwd=REPO, capture_output=True, text=True)
+    assert out.returncode == 1 and out.stdout == "", out.stdout
