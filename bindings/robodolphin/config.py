@@ -155,6 +155,22 @@ def _flag(key: str, value: Any) -> bool:
     return value
 
 
+def _heights(value: Any, n: int) -> None:
+    """robot.height (drawing only): one positive depth per link.
+
+    The preset's heights belong to the preset's four links: a configuration
+    that changes the number of links without giving heights keeps them, and
+    the drawing uses the rule (robodolphin.body.rule_heights).
+    """
+    if value is None:  # a configuration saved before the key existed
+        return
+    inherited = value == _DEFAULT["robot"]["height"]
+    hs = _numbers("robot.height", value, None if inherited else n)
+    for i, v in enumerate(hs):
+        if v <= 0:
+            raise ConfigError(f"robot.height[{i}] must be > 0 (m), got {v}")
+
+
 def validate(cfg: dict) -> None:
     """Type and shape checks (ranges are checked by robot() and gait())."""
     r = cfg["robot"]
@@ -163,6 +179,7 @@ def validate(cfg: dict) -> None:
         raise ConfigError(f"robot.mass: the chain needs at least 2 links, got {n}")
     for k in _ROBOT_KEYS:
         _numbers(f"robot.{k}", r[k], n)
+    _heights(r.get("height"), n)
     h = cfg["hydro"]
     _numbers("hydro.C_N", h["C_N"], n)
     for k in ("rho", "head_axial_area", "C_D1", "AR", "e", "C_Dx", "alpha_stall_deg", "g", "d"):

@@ -1,29 +1,35 @@
-"""Figures of the study (the paper's Figs. 3-9).
+"""Figures of the study (the paper's Figs. 3-9) and drawings of the robot.
 
 Each function draws on ``ax`` when given (so a notebook can place and restyle
 it) or on a new figure, and returns the matplotlib ``Figure``; saving is the
-caller's (:func:`save`).  No pyplot: figures use the Agg canvas, so the global
-backend is left alone.
+caller's (:func:`save`: PNG at a publishable dpi, plus SVG/PDF on request).
+Every figure is drawn inside the one style (:mod:`robodolphin.style`).  No
+pyplot: figures use the Agg canvas, so the global backend is left alone.
 """
 
 from __future__ import annotations
 
-import os
+import math
 from typing import Sequence
 
 import numpy as np
 
+from . import body as _body
+from . import style
+from .style import new_figure, save, save_all, styled  # noqa: F401  (the figure API in one place)
 
-def new_figure(w: float = 7.0, h: float = 4.2):
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
+# Axis labels: the symbol, what it is, the unit.
+U1 = r"$u_1$, forward speed $\dot x$ (m/s)"
+U2 = r"$u_2$, lateral speed $\dot y$ (m/s)"
+K_AMP = r"$k_{amp}$, fluke amplitude factor"
+PSI = r"$\psi$, fluke phase advance (deg)"
+OBJECTIVE_LABEL = {
+    "steady": r"steady-cycle mean $\bar u_1$ (m/s)",
+    "from-rest": r"mean $\bar u_1$ of the run from rest (m/s)",
+}
 
-    fig = Figure(figsize=(w, h), dpi=110)
-    FigureCanvasAgg(fig)
-    return fig
 
-
-def _axes(ax, w: float = 7.0, h: float = 4.2):
+def _axes(ax, w: float = 6.4, h: float = 3.8):
     """(figure, axes): the given axes and its figure, or a new figure with one axes."""
     if ax is not None:
         return ax.figure, ax
@@ -31,115 +37,271 @@ def _axes(ax, w: float = 7.0, h: float = 4.2):
     return fig, fig.add_subplot(111)
 
 
-def _finish(fig, own: bool):
-    if own:
-        fig.tight_layout()
-    return fig
+def _edges(v: Sequence[float]) -> np.ndarray:
+    """Cell edges for centres ``v`` clipped to [v[0], v[-1]]: the map ends where the grid ends."""
+    v = np.asarray(v, dtype=float)
+    mid = 0.5 * (v[1:] + v[:-1])
+    return np.concatenate([[v[0]], mid, [v[-1]]])
 
 
-def save(fig, path: str | os.PathLike) -> str:
-    """Write ``fig`` to ``path`` (the format from its extension) and return the path."""
-    path = os.fspath(path)
-    fig.savefig(path)
-    return path
-
-
-def speed_map(rows: Sequence[dict], objective: str = "steady", title: str = "", *, ax=None):
-    """Mean speed over the (k_amp, psi) grid (paper Figs. 3 and 8)."""
-    key = "steady_speed" if objective == "steady" else "mean_speed_from_rest"
+def _grid(rows: Sequence[dict], key: str):
     ks = sorted({r["k_amp"] for r in rows})
     ps = sorted({r["psi_deg"] for r in rows})
     Z = np.full((len(ks), len(ps)), np.nan)
     for r in rows:
         Z[ks.index(r["k_amp"]), ps.index(r["psi_deg"])] = r[key]
+    return ks, ps, Z
+
+
+@styled
+def speed_map(rows: Sequence[dict], objective: str = "steady", title: str = "", *, ax=None,
+              optimum: dict | None = None, reference: dict | None = None):
+    """Mean forward speed over the (k_amp, psi) grid (paper Figs. 3 and 8).
+
+    The map covers exactly the grid (edge cells are half cells); the zero-speed
+    contour is drawn.  ``optimum`` ({"k_amp", "psi_deg", "speed"}: the refined
+    optimum the report states) is starred, else the grid's best point is;
+    ``reference`` ({"k_amp", "psi_deg", "label"}, e.g. the paper's optimum) is
+    drawn as an open diamond.
+    """
+    key = "steady_speed" if objective == "steady" else "mean_speed_from_rest"
+    ks, ps, Z = _grid(rows, key)
     fig, ax_ = _axes(ax)
+    label = OBJECTIVE_LABEL.get(objective, f"{objective} mean speed (m/s)")
     if len(ks) > 1 and len(ps) > 1:
         lim = np.nanmax(np.abs(Z)) if np.any(np.isfinite(Z)) else 1.0
-        m = ax_.pcolormesh(ps, ks, Z, shading="nearest", cmap="RdBu_r", vmin=-lim, vmax=lim)
+        m = ax_.pcolormesh(_edges(ps), _edges(ks), Z, shading="flat", cmap="RdBu_r", vmin=-lim, vmax=lim,
+                           rasterized=True)
         if np.nanmin(Z) < 0 < np.nanmax(Z):
             ax_.contour(ps, ks, Z, levels=[0.0], colors="k", linewidths=0.8)
-        fig.colorbar(m, ax=ax_, label=f"{objective} mean speed (m/s)")
-        i, j = np.unravel_index(np.nanargmax(Z), Z.shape)
-        ax_.plot(ps[j], ks[i], "k*", ms=10, label=f"best: k_amp={ks[i]:.3g}, psi={ps[j]:.3g} deg")
-        ax_.legend(loc="upper right", fontsize=8)
-        ax_.set_ylabel("k_amp")
+            ax_.plot([], [], "k-", lw=0.8, label=r"$\bar u_1 = 0$")
+        fig.colorbar(m, ax=ax_, label=label)
+        if optimum is not None:
+            ax_.plot(optimum["psi_deg"], optimum["k_amp"], "*", color="gold", mec="k", ms=13, clip_on=False,
+                     zorder=5, label=rf"optimum: $k_{{amp}}$ = {optimum['k_amp']:.3g}, "
+                     rf"$\psi$ = {optimum['psi_deg']:.3g}°" +
+                     (f", {optimum['speed']:.3f} m/s" if optimum.get("speed") is not None else ""))
+        elif np.any(np.isfinite(Z)):
+            i, j = np.unravel_index(np.nanargmax(Z), Z.shape)
+            ax_.plot(ps[j], ks[i], "*", color="gold", mec="k", ms=13, clip_on=False, zorder=5,
+                     label=rf"grid best: $k_{{amp}}$ = {ks[i]:.3g}, $\psi$ = {ps[j]:.3g}°")
+        if reference is not None:
+            ax_.plot(reference["psi_deg"], reference["k_amp"], "D", mfc="none", mec="k", mew=1.4, ms=8,
+                     clip_on=False, zorder=5, label=reference.get("label", "reference"))
+        ax_.set_xlim(ps[0], ps[-1])
+        ax_.set_ylim(ks[0], ks[-1])
+        ax_.set_ylabel(K_AMP)
+        ax_.grid(False)
+        ax_.legend(loc="upper right", frameon=True, framealpha=0.85)
     else:
         x = ps if len(ps) > 1 else ks
         ax_.plot(x, Z.ravel(), "o-")
-        ax_.set_ylabel(f"{objective} mean speed (m/s)")
-    ax_.set_xlabel("psi (deg)")
-    ax_.set_title(title or f"mean forward speed ({objective})")
-    return _finish(fig, ax is None)
+        ax_.set_ylabel(label)
+    ax_.set_xlabel(PSI if len(ps) > 1 or len(ks) == 1 else K_AMP)
+    ax_.set_title(title or label)
+    return fig
 
 
-def speeds_over_time(res, title: str = "", *, ax=None):
-    """u1 and u2 of the head over the run from rest (paper Fig. 5); ``ax``: a pair of axes."""
+@styled
+def speeds_over_time(res, title: str = "", *, ax=None, steady_speed: float | None = None,
+                     paper_speed: float | None = None):
+    """u1 and u2 of the head over the run from rest (paper Fig. 5); ``ax``: a pair of axes.
+
+    The period means are dots at the middle of each period; ``steady_speed``
+    (the steady cycle's mean) and ``paper_speed`` are drawn as reference lines.
+    """
     if ax is None:
-        fig = new_figure(7.0, 4.6)
-        ax1, ax2 = fig.add_subplot(211), fig.add_subplot(212)
+        fig = new_figure(6.4, 4.4)
+        ax1, ax2 = fig.subplots(2, 1, sharex=True)
     else:
         ax1, ax2 = ax
         fig = ax1.figure
-    ax1.plot(res.t, res.u[:, 0], lw=0.8)
-    pm = res.summary["period_mean_speed"]
+    ax1.plot(res.t, res.u[:, 0], lw=0.7, color=style.joint_color(0), label=r"$u_1(t)$")
+    pm = np.asarray(res.summary["period_mean_speed"])
     T = res.summary["period"]
-    ax1.step(T * np.arange(1, len(pm) + 1), pm, where="pre", color="C3", lw=1.2, label="period mean")
-    ax1.set_ylabel("u1 (m/s)")
-    ax1.legend(fontsize=8)
+    ax1.plot(T * (np.arange(len(pm)) + 0.5), pm, "o", color="k", ms=2.2, label="mean over each period")
+    if steady_speed is not None and math.isfinite(steady_speed):
+        ax1.axhline(steady_speed, color=style.REFERENCE, ls="--", lw=1.0,
+                    label=f"steady-cycle mean {steady_speed:.3f} m/s")
+    if paper_speed is not None:
+        ax1.axhline(paper_speed, color=style.PAPER_COLOR, ls=":", lw=1.4, label=f"paper: {paper_speed:g} m/s")
+    ax1.set_ylabel(U1)
+    ax1.legend(loc="center right", ncol=2)
     ax1.set_title(title or "head speeds from rest")
-    ax2.plot(res.t, res.u[:, 1], lw=0.8, color="C1")
-    ax2.set_ylabel("u2 (m/s)")
+    ax2.plot(res.t, res.u[:, 1], lw=0.7, color=style.joint_color(1))
+    ax2.set_ylabel(U2)
     ax2.set_xlabel("t (s)")
-    return _finish(fig, ax is None)
+    ax2.set_xlim(res.t[0], res.t[-1])
+    return fig
 
 
-def tracks(res, links: int | None = None, title: str = "", *, ax=None):
-    """Tracks of O1 (head mass centre) and O4/H_N (fluke quarter chord) (paper Fig. 6)."""
+def _window(res, periods: float | None):
+    """Sample indices of the last ``periods`` periods (all samples without it)."""
+    t = res.t
+    if periods is None:
+        return np.arange(len(t))
+    t0 = t[-1] - periods * res.summary["period"]
+    return np.nonzero(t >= t0 - 1e-12)[0]
+
+
+@styled
+def tracks(res, links: int | None = None, title: str = "", *, ax=None, periods: float | None = None,
+           geometry: "_body.Geometry | None" = None):
+    """Tracks of the head's centre O1 and the fluke's quarter chord H_N (paper Fig. 6), equal axes.
+
+    ``periods``: only the last periods of the run; ``geometry``: also draw the
+    body at the last instant.
+    """
     links = links or res.summary["links"]
-    fig, ax_ = _axes(ax, 7.0, 3.6)
-    o1 = res.point("O1")
-    hn = res.point(f"H{links}")
-    ax_.plot(o1[:, 0], o1[:, 1], lw=0.8, label="O1 (head)")
-    ax_.plot(hn[:, 0], hn[:, 1], lw=0.6, label=f"H{links} (fluke)")
+    fig, ax_ = _axes(ax, 6.4, 2.6)
+    idx = _window(res, periods)
+    o1 = res.point("O1")[idx]
+    hn = res.point(f"H{links}")[idx]
+    if geometry is not None:
+        robot_outline(ax_, res.positions[idx[-1]][list(geometry.chain)], geometry, alpha=0.8)
+    ax_.plot(o1[:, 0], o1[:, 1], lw=1.0, color=style.TRACK["head"], label="head centre", zorder=10)
+    ax_.plot(hn[:, 0], hn[:, 1], lw=1.0, color=style.TRACK["fluke"], label="fluke, quarter chord", zorder=10)
+    ax_.set_aspect("equal", adjustable="datalim")
     ax_.set_xlabel("x (m)")
     ax_.set_ylabel("y (m)")
-    ax_.legend(fontsize=8)
-    ax_.set_title(title or "tracks")
-    return _finish(fig, ax is None)
+    ax_.legend(loc="upper left", ncol=2)
+    span = f"the last {periods:g} periods" if periods is not None else f"{res.t[-1] - res.t[0]:.3g} s"
+    ax_.set_title(title or f"tracks over {span} (equal axes)")
+    return fig
 
 
-def torques_over_period(curves: dict, title: str = "", *, ax=None):
+def robot_outline(ax, chain_xy, geometry: "_body.Geometry", *, alpha: float = 1.0, color: str | None = None,
+                  edge: str | None = None, zorder: float = 3.0):
+    """Draw the robot's body and fluke at one instant; returns the two patches (for animation).
+
+    ``chain_xy``: (N+2, 2) positions of nose, J1, ..., JN (``res.positions[i][list(geometry.chain)]``).
+    """
+    from matplotlib.patches import Polygon
+
+    outline, foil = _body.outline(np.asarray(chain_xy), geometry)
+    ec = edge or style.BODY["edge"]
+    b = Polygon(outline, closed=True, fc=color or style.BODY["fill"], ec=ec, lw=0.8, alpha=alpha, zorder=zorder)
+    f = Polygon(foil, closed=True, fc=color or style.BODY["fluke"], ec=ec, lw=0.8, alpha=alpha, zorder=zorder + 0.1)
+    ax.add_patch(b)
+    ax.add_patch(f)
+    return b, f
+
+
+@styled
+def snapshot_strip(res, geometry: "_body.Geometry", times: Sequence[float] | None = None, count: int = 6,
+                   title: str = "", *, ax=None):
+    """The body at several instants along its track, with the head and fluke tracks; equal axes.
+
+    ``times`` (s, inside the run): the instants; default ``count`` instants
+    evenly over the run.  Each outline is coloured by its time (colour bar);
+    the last is filled.
+    """
+    from matplotlib import colormaps
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
+
+    t = res.t
+    times = np.linspace(t[0], t[-1], count) if times is None else np.asarray(times, dtype=float)
+    fig, ax_ = _axes(ax, 6.4, 2.6)
+    cmap = colormaps["viridis"]
+    norm = Normalize(0.0, max(float(times[-1] - times[0]), 1e-9))
+    sel = (t >= times[0] - 1e-9) & (t <= times[-1] + 1e-9)
+    o1, hn = res.point("O1")[sel], res.point(f"H{geometry.links}")[sel]
+    for i, ti in enumerate(times):
+        k = int(np.argmin(np.abs(t - ti)))
+        c = cmap(0.85 * norm(ti - times[0]))
+        last = i == len(times) - 1
+        b, f = robot_outline(ax_, res.positions[k][list(geometry.chain)], geometry, edge=c,
+                             color=style.BODY["fill"] if last else "none", zorder=3 + 0.2 * i)
+        b.set_linewidth(1.1)
+        f.set_linewidth(1.1)
+        if last:
+            f.set_facecolor(style.BODY["fluke"])
+    ax_.plot(o1[:, 0], o1[:, 1], lw=1.0, ls="--", color=style.TRACK["head"], label="head centre", zorder=10)
+    ax_.plot(hn[:, 0], hn[:, 1], lw=1.0, ls="--", color=style.TRACK["fluke"], label="fluke, quarter chord",
+             zorder=10)
+    ax_.set_aspect("equal", adjustable="datalim")
+    ax_.set_xlabel("x (m)")
+    ax_.set_ylabel("y (m)")
+    ax_.legend(loc="lower left", ncol=2)
+    from matplotlib.colors import ListedColormap
+
+    shown = ListedColormap(cmap(np.linspace(0.0, 0.85, 256)))
+    fig.colorbar(ScalarMappable(norm, shown), ax=ax_, label="t from the first outline (s)", shrink=0.8)
+    ax_.set_title(title or "the robot at several instants (equal axes)")
+    return fig
+
+
+def _same(a, b) -> bool:
+    (ta, xa), (tb, xb) = a, b
+    return np.shape(xa) == np.shape(xb) and np.allclose(xa, xb, rtol=1e-6, atol=1e-9)
+
+
+@styled
+def torques_over_period(curves: dict, title: str = "", *, ax=None, reference: dict | None = None):
     """Joint torques over one steady period, several gaits (paper Fig. 7).
 
-    curves: label -> (t, tau (S, N-1)).
+    curves: label -> (t, tau (S, N-1)).  Colours are the joints, line styles
+    the gaits; gaits whose curves coincide are drawn once under a joined label.
+    ``reference``: label -> amplitudes (N m), drawn as ± ticks at the period's end.
     """
+    from matplotlib.lines import Line2D
+
+    merged: list[tuple[list[str], tuple]] = []
+    for label, curve in curves.items():
+        for labels, c in merged:
+            if _same(c, curve):
+                labels.append(label)
+                break
+        else:
+            merged.append(([label], curve))
     fig, ax_ = _axes(ax)
-    styles = ["-", "--", ":"]
-    for c, (label, (t, tau)) in enumerate(curves.items()):
+    styles = ["-", "--", ":", "-."]
+    joints = 0
+    period = 0.0
+    for c, (labels, (t, tau)) in enumerate(merged):
         tt = np.asarray(t) - t[0]
+        period = max(period, float(tt[-1]))
+        joints = max(joints, tau.shape[1])
         for k in range(tau.shape[1]):
-            ax_.plot(tt, tau[:, k], styles[c % 3], color=f"C{k}", lw=1.0, label=f"tau{k + 1} {label}")
-    ax_.set_xlabel("t within the period (s)")
-    ax_.set_ylabel("joint torque (N m)")
-    ax_.legend(fontsize=7, ncol=2)
+            ax_.plot(tt, tau[:, k], styles[c % len(styles)], color=style.joint_color(k), lw=1.3)
+    handles = [Line2D([], [], color=style.joint_color(k), lw=2.0, label=rf"$\tau_{k + 1}$") for k in range(joints)]
+    gait_handles = [Line2D([], [], color="0.2", ls=styles[c % len(styles)], lw=1.3, label=" = ".join(labels))
+                    for c, (labels, _) in enumerate(merged) if any(labels)]
+    for j, (label, amps) in enumerate((reference or {}).items()):
+        x = period * (1.03 + 0.03 * j)
+        for k, a in enumerate(amps):
+            ax_.plot([x, x], [a, -a], "_", color=style.joint_color(k), ms=9, mew=2.0, clip_on=False)
+        gait_handles.append(Line2D([], [], color="0.2", marker="_", ls="none", ms=9, mew=2.0,
+                                   label=f"{label}: ± amplitude"))
+    ax_.axhline(0.0, color="0.6", lw=0.6)
+    ax_.set_xlim(0.0, period * (1.0 + 0.05 * bool(reference) + 0.03 * len(reference or ())))
+    ax_.set_xlabel("t within the steady period (s)")
+    ax_.set_ylabel(r"joint torque $\tau_k$ (N m)")
+    leg = ax_.legend(handles=handles, loc="upper left", ncol=max(1, joints), title="joint")
+    if gait_handles:
+        ax_.add_artist(leg)
+        ax_.legend(handles=gait_handles, loc="upper right", title="gait")
     ax_.set_title(title or "joint torques over one steady period")
-    return _finish(fig, ax is None)
+    return fig
 
 
-def ks_curve(rows: Sequence[dict], *, ax=None):
+@styled
+def ks_curve(rows: Sequence[dict], *, ax=None, title: str = ""):
     """Optimized speed against k_s beside amplitude scaling alone (paper Fig. 9)."""
     fig, ax_ = _axes(ax)
     ks = [r["k_s"] for r in rows]
-    ax_.plot(ks, [r["optimized_speed"] for r in rows], "o-", label="optimized (k_amp, psi)")
+    ax_.plot(ks, [r["optimized_speed"] for r in rows], "o-", label=r"optimized ($k_{amp}$, $\psi$)")
     ax_.plot(ks, [r["scaling_only_speed"] for r in rows], "s--",
-             label="amplitude scaling only (k_amp = k_s, psi = 0)")
-    ax_.set_xlabel("k_s")
-    ax_.set_ylabel("steady mean speed (m/s)")
-    ax_.legend(fontsize=8)
-    ax_.set_title("speed against the amplitude bound k_s")
-    return _finish(fig, ax is None)
+             label=r"amplitude scaling only ($k_{amp} = k_s$, $\psi$ = 0)")
+    ax_.set_xlabel(r"$k_s$, bound on the fluke amplitude factor")
+    ax_.set_ylabel(OBJECTIVE_LABEL["steady"])
+    ax_.legend(loc="best")
+    ax_.set_title(title or r"speed against the amplitude bound $k_s$")
+    return fig
 
 
+@styled
 def joint_angles(gait, modified=None, *, ax=None):
     """theta_2..theta_N (deg) over one period (the paper's Fig. 4).
 
@@ -150,7 +312,7 @@ def joint_angles(gait, modified=None, *, ax=None):
     t = np.linspace(0.0, T, 601)
     th = np.degrees(gait.theta(t))
     fig, ax_ = _axes(ax)
-    colors = [f"C{i}" for i in range(gait.n_joints)]
+    colors = [style.joint_color(i) for i in range(gait.n_joints)]
     for j, jn in enumerate(gait.joints):
         lab = f"$\\theta_{{{jn}}}$" + (" (fluke)" if j == gait.n_joints - 1 else "")
         ax_.plot(t, th[:, j], color=colors[j], lw=1.6, label=lab)
@@ -162,11 +324,12 @@ def joint_angles(gait, modified=None, *, ax=None):
         tm = np.linspace(0.0, modified.period, 601)
         ax_.plot(tm, np.degrees(modified.theta(tm)[:, -1]), "--", color=colors[-1], lw=1.6,
                  label=f"$\\theta'_{{{gait.joints[-1]}}}$ (modified fluke)")
+    if gait.samples is not None:
+        ax_.plot([], [], ".", color="0.3", ms=4, label="fitted samples")
     ax_.axhline(0.0, color="0.6", lw=0.6)
     ax_.set_xlim(0.0, T)
     ax_.set_xlabel("t (s)")
-    ax_.set_ylabel("joint angle (deg)")
+    ax_.set_ylabel(r"relative joint angle $\theta_i$ (deg)")
     ax_.set_title(f"Joint angles over one period (f = {gait.frequency:.3g} Hz)")
-    ax_.grid(True, alpha=0.3)
-    ax_.legend(loc="best", fontsize=8)
-    return _finish(fig, ax is None)
+    ax_.legend(loc="best")
+    return fig

@@ -9,6 +9,7 @@ import numpy as np
 
 from . import config as _config
 from .evaluate import SweepSettings, evaluate_points, objective_value
+from .progress import Progress
 
 
 def optimize(
@@ -19,6 +20,7 @@ def optimize(
     settings: SweepSettings,
     *,
     max_evals: int = 60,
+    progress: bool = False,
 ) -> dict:
     """Refine the best grid point with bounded Nelder-Mead on (k_amp, psi_deg).
 
@@ -40,6 +42,7 @@ def optimize(
     dp = (ps[1] - ps[0]) if len(ps) > 1 else 2.0
     seen: dict[tuple[float, float], dict] = {}
     best = dict(best_row)
+    bar = Progress(max_evals, "refine", progress, unit="eval")
 
     def f(x):
         k = float(np.clip(x[0], k_lo, k_hi))
@@ -47,6 +50,7 @@ def optimize(
         key = (k, p)
         if key not in seen:
             seen[key] = evaluate_points(robot, base, [key], settings)[0]
+            bar.update(1)
         row = seen[key]
         v = objective_value(row, objective)
         nonlocal best
@@ -62,10 +66,11 @@ def optimize(
         simplex[1, 0] = np.clip(x0[0] - dk / 2, k_lo, k_hi)
     if np.allclose(simplex[2], simplex[0]):
         simplex[2, 1] = np.clip(x0[1] - dp / 2, p_lo, p_hi)
-    minimize(
-        f, x0, method="Nelder-Mead", bounds=[(k_lo, k_hi), (p_lo, p_hi)],
-        options={"initial_simplex": simplex, "maxfev": max_evals, "xatol": 1e-3, "fatol": 1e-7},
-    )
+    with bar:
+        minimize(
+            f, x0, method="Nelder-Mead", bounds=[(k_lo, k_hi), (p_lo, p_hi)],
+            options={"initial_simplex": simplex, "maxfev": max_evals, "xatol": 1e-3, "fatol": 1e-7},
+        )
     return {
         "objective": objective,
         "k_amp": best["k_amp"],

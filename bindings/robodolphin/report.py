@@ -14,11 +14,15 @@ import time
 
 import numpy as np
 
+from . import animate
+from . import body
 from . import config as _config
 from . import figures
+from . import style
 from . import study
 from . import sweep as _sweep
 from .gait.export import gait_summary
+from .progress import phase
 from .provenance import provenance
 from .writers import atomic_open, write_json
 
@@ -68,14 +72,20 @@ def _fmt(x, nd=3):
     return f"{x:.{nd}f}"
 
 
-def _save(fig, out: str, name: str) -> str:
-    return figures.save(fig, os.path.join(out, f"{name}.png"))
+def _opt_label(opt: dict) -> str:
+    return f"{opt['k_amp']:.3g}, {opt['psi_deg']:.3g}°"
+
+
+def _ref(key_k: str, key_p: str) -> dict:
+    k, p = PAPER[key_k], PAPER[key_p]
+    return {"k_amp": k, "psi_deg": p, "label": f"paper: ({k:g}, {p:g}°)"}
 
 
 def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: int = 1,
-        progress: bool = True, argv=None) -> dict:
+        progress: bool = True, argv=None, formats=()) -> dict:
     t_start = time.perf_counter()
     os.makedirs(out, exist_ok=True)
+    style.check_formats(formats)
     kc1, pc, kcm, nks, kks, pks = GRIDS["quick" if quick else "full" if full else "default"]
     settings = _sweep.settings_from_config(cfg, "steady")
     base = _config.base_gait(cfg)
@@ -84,15 +94,30 @@ def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: i
     ks_max = 0.5 * math.pi / b
     files = {}
 
-    # Baseline (paper Figs. 4-7).
+    def save(fig, name):
+        paths = figures.save_all(fig, os.path.join(out, f"{name}.png"), formats)
+        files[name] = paths[0]
+        for extra in paths[1:]:
+            files[f"{name}_{os.path.splitext(extra)[1][1:]}"] = extra
+
+    # Baseline (paper Figs. 4-7) and its animation.
+    phase("report: baseline gait", progress)
     t0 = time.perf_counter()
     bl = study.study_point(cfg, 1.0, 0.0)
-    files["fig4_joint_angles"] = _save(figures.joint_angles(base), out, "fig4_joint_angles")
-    files["fig5_speeds"] = _save(figures.speeds_over_time(bl["result"], "head speeds from rest, baseline gait"),
-                                 out, "fig5_speeds")
-    files["fig6_tracks"] = _save(figures.tracks(bl["result"], bl["robot"].links,
-                                                "tracks of O1 and the fluke's quarter chord, baseline"),
-                                 out, "fig6_tracks")
+    bls = bl["summary"]
+    save(figures.joint_angles(base), "fig4_joint_angles")
+    save(figures.speeds_over_time(bl["result"], "head speeds from rest, baseline gait",
+                                  steady_speed=bls["steady_speed"], paper_speed=PAPER["baseline_steady_speed"]),
+         "fig5_speeds")
+    if bl["cycle"] is not None:
+        c = bl["cycle"]
+        geom = body.Geometry.from_config(cfg, c.point_names)
+        save(figures.snapshot_strip(c, geom, np.linspace(c.t[0], c.t[-1], 5),
+                                    "baseline steady cycle: the robot every quarter period"), "fig6_snapshots")
+        phase("report: baseline animation", progress)
+        clip = animate.simulate_clip(cfg, 1.0, 0.0, periods=2, fps=20, speed=0.5, steady=True)
+        files["baseline_swim"] = animate.write(clip, os.path.join(out, "baseline_swim.gif"), fps=20,
+                                               size=(640, 360), progress=progress)["file"]
     baseline_time = time.perf_counter() - t0
 
     # k_s = 1 sweep (paper Fig. 3) and its optimum.
@@ -102,11 +127,11 @@ def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: i
     rows1 = _sweep.run_sweep(cfg, _sweep.grid_points(k1, psi_vals), settings, jobs=jobs,
                              out_dir=os.path.join(out, "sweep_ks1"), progress=progress, label="k_s=1")
     sweep1_time = time.perf_counter() - t0
-    opt1 = _sweep.optimize(cfg, rows1, "steady", ((0.0, 1.0), (0.0, 180.0)), settings)
-    files["fig3_speed_map_ks1"] = _save(figures.speed_map(rows1, "steady", "steady mean speed, k_s = 1"),
-                                        out, "fig3_speed_map_ks1")
-    files["fig3_speed_map_ks1_from_rest"] = _save(
-        figures.speed_map(rows1, "from-rest", "60-period mean from rest, k_s = 1"), out, "fig3_speed_map_ks1_from_rest")
+    opt1 = _sweep.optimize(cfg, rows1, "steady", ((0.0, 1.0), (0.0, 180.0)), settings, progress=progress)
+    save(figures.speed_map(rows1, "steady", "steady-cycle mean speed, $k_s$ = 1", optimum=opt1,
+                           reference=_ref("ks1_k_amp", "ks1_psi_deg")), "fig3_speed_map_ks1")
+    save(figures.speed_map(rows1, "from-rest", f"mean speed over {bls['periods']:g} periods from rest, $k_s$ = 1"),
+         "fig3_speed_map_ks1_from_rest")
     at_one = [r for r in rows1 if r["k_amp"] == 1.0]
     neg_steady = _intervals([r["psi_deg"] for r in at_one], [r["steady_speed"] for r in at_one])
     neg_rest = _intervals([r["psi_deg"] for r in at_one], [r["mean_speed_from_rest"] for r in at_one])
@@ -120,29 +145,33 @@ def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: i
     rowsm = _sweep.run_sweep(cfg, _sweep.grid_points(km, psi_vals), settings, jobs=jobs,
                              out_dir=os.path.join(out, "sweep_ksmax"), progress=progress, label="k_s=max")
     sweepm_time = time.perf_counter() - t0
-    optm = _sweep.optimize(cfg, rowsm, "steady", ((0.0, ks_max), (0.0, 180.0)), settings)
-    files["fig8_speed_map_ksmax"] = _save(
-        figures.speed_map(rowsm, "steady", f"steady mean speed, k_s = 0.5 pi / b = {ks_max:.2f}"),
-        out, "fig8_speed_map_ksmax")
+    optm = _sweep.optimize(cfg, rowsm, "steady", ((0.0, ks_max), (0.0, 180.0)), settings, progress=progress)
+    save(figures.speed_map(rowsm, "steady", rf"steady-cycle mean speed, $k_s = 0.5\pi/b$ = {ks_max:.2f}",
+                           optimum=optm, reference=_ref("ksmax_k_amp", "ksmax_psi_deg")), "fig8_speed_map_ksmax")
     best_m = study.study_point(cfg, optm["k_amp"], optm["psi_deg"])
     curves = {}
-    for label, pt in (("baseline", bl), ("optimum k_s=1", best), ("optimum k_s=max", best_m)):
+    for label, pt in (("baseline", bl), (f"optimum $k_s$ = 1 ({_opt_label(opt1)})", best),
+                      (rf"optimum $k_s = 0.5\pi/b$ ({_opt_label(optm)})", best_m)):
         if pt["cycle"] is not None:
             curves[label] = (pt["cycle"].t, pt["cycle"].tau)
-    files["fig7_torques"] = _save(figures.torques_over_period(curves), out, "fig7_torques")
+    save(figures.torques_over_period(curves, reference={"paper, baseline": PAPER["torque_before"],
+                                                        "paper, optimum $k_s$ = 1": PAPER["torque_after"]}),
+         "fig7_torques")
 
     # k_s study (paper Fig. 9).
+    phase("report: k_s study", progress)
     t0 = time.perf_counter()
     ks_rows = study.ks_study(cfg, np.linspace(1.0, ks_max, nks), np.linspace(0.0, 180.0, pks), kks, "steady", jobs,
-                       os.path.join(out, "ks_study"), progress)
+                             os.path.join(out, "ks_study"), progress)
     ks_time = time.perf_counter() - t0
-    files["fig9_ks_study"] = _save(figures.ks_curve(ks_rows), out, "fig9_ks_study")
+    save(figures.ks_curve(ks_rows), "fig9_ks_study")
 
+    phase("report: sensitivity", progress)
     t0 = time.perf_counter()
     sens = study.sensitivity(cfg)
     sens_time = time.perf_counter() - t0
 
-    bls, bes = bl["summary"], best["summary"]
+    bes = best["summary"]
     n_points = len(rows1) + len(rowsm)
     summary = {
         "baseline": {k: bls[k] for k in ("steady_speed", "mean_speed_from_rest", "torque_amplitude", "settle_time_s",
@@ -239,12 +268,20 @@ def markdown(s: dict) -> str:
         "",
         "## Figures",
         "",
+        "The baseline gait on its steady cycle (two periods at half speed; `robodolphin animate` makes",
+        "such movies of any gait, as MP4 or GIF):",
+        "",
+        "![the baseline gait swimming](baseline_swim.gif)",
+        "",
+        "![the body every quarter period](fig6_snapshots.png)",
+        "",
         "| paper | file |",
         "|---|---|",
         "| Fig. 3 (speed map, k_s = 1) | `fig3_speed_map_ks1.png`, `fig3_speed_map_ks1_from_rest.png` |",
         "| Fig. 4 (joint angles) | `fig4_joint_angles.png` |",
         "| Fig. 5 (u1, u2 over 60 periods) | `fig5_speeds.png` |",
-        "| Fig. 6 (tracks of O1 and O4) | `fig6_tracks.png` |",
+        "| Fig. 6 (tracks of O1 and O4) | `fig6_snapshots.png` (the body over a steady period, equal axes), "
+        "`baseline_swim.gif` |",
         "| Fig. 7 (joint torques over a period) | `fig7_torques.png` |",
         "| Fig. 8 (speed map, k_s = 0.5 pi / b) | `fig8_speed_map_ksmax.png` |",
         "| Fig. 9 (k_s study) | `fig9_ks_study.png` |",

@@ -31,8 +31,12 @@ SENSITIVITY = (
 
 
 def study_point(cfg: dict, k_amp: float, psi_deg: float, periods: float | None = None,
-                samples_per_period: int | None = None) -> dict:
-    """One gait end to end: the run from rest, the steady cycle, and their figures' data."""
+                samples_per_period: int | None = None, cycle_samples: int = 2000) -> dict:
+    """One gait end to end: the run from rest, the steady cycle, and their figures' data.
+
+    The steady cycle is sampled ``cycle_samples`` times over its period (dense:
+    the torques are drawn from it).
+    """
     robot = _config.robot(cfg)
     g = _config.gait(cfg, k_amp, psi_deg)
     res = simulate(cfg, robot=robot, gait=g, periods=periods, samples_per_period=samples_per_period)
@@ -41,7 +45,8 @@ def study_point(cfg: dict, k_amp: float, psi_deg: float, periods: float | None =
     cycle = None
     if st["status"] != "failed":
         z = st["z"]
-        cycle = simulate(cfg, robot=robot, gait=g, periods=1, samples_per_period=200, y0=[0.0, 0.0, *z])
+        cycle = simulate(cfg, robot=robot, gait=g, periods=1, samples_per_period=cycle_samples,
+                         y0=[0.0, 0.0, *z])
     ok = st["status"] != "failed"
     speed = st["mean_speed"] if ok else math.nan
     power = st["mean_power"] if ok else math.nan
@@ -95,7 +100,7 @@ def ks_study(cfg: dict, ks_values, psi_vals, k_count: int, objective: str, jobs:
         grid = _sweep.run_sweep(cfg, pts, settings, jobs=jobs, out_dir=sub, progress=progress,
                                 backend=backend, scheduler=scheduler, label=f"k_s={ks:.3g}",
                                 meta_extra={"k_s": float(ks)})
-        opt = _sweep.optimize(cfg, grid, objective, bounds(k_vals, psi_vals), settings)
+        opt = _sweep.optimize(cfg, grid, objective, bounds(k_vals, psi_vals), settings, progress=progress)
         scale = _sweep.evaluate_points(_config.robot(cfg), _config.core_gait(_config.base_gait(cfg)),
                                        [(float(ks), 0.0)], settings)[0]
         rows.append({

@@ -15,7 +15,8 @@ import sys
 import warnings
 from typing import Sequence
 
-from . import model, run, studies
+from .._version import __version__
+from . import media, model, run, studies
 from .common import EXIT_USAGE
 
 
@@ -26,9 +27,11 @@ def build_parser() -> argparse.ArgumentParser:
         "the fluke's amplitude and phase, reproduce the paper's study. Each command takes --config F and "
         "--set section.key=value; bad values exit with code 2.",
     )
+    parser.add_argument("--version", action="version", version=f"robodolphin {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     run.add_parsers(sub)
     studies.add_parsers(sub)
+    media.add_parsers(sub)
     model.add_parsers(sub)
     return parser
 

@@ -15,6 +15,27 @@ from ..writers import clean
 EXIT_USAGE = 2
 
 
+class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Shows each option's default, unless the help already names it or there is none to show."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if "default" in text or action.default in (None, False, [], argparse.SUPPRESS):
+            return text
+        return super()._get_help_string(action)
+
+
+def parser(sub, name: str, help: str, writes: str, description: str | None = None) -> argparse.ArgumentParser:
+    """A subcommand whose --help shows the defaults and lists the files it writes."""
+    return sub.add_parser(name, help=help, description=description or help, formatter_class=HelpFormatter,
+                          epilog=f"Writes: {writes}")
+
+
+def add_format(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--format", metavar="svg|pdf", action="append", default=[], choices=("svg", "pdf"),
+                   help="also write each figure in this vector format (repeatable; PNG is always written)")
+
+
 def add_common(p: argparse.ArgumentParser, out_required: bool = False) -> None:
     p.add_argument("--config", metavar="F", help="TOML configuration (default: the paper preset)")
     p.add_argument("--set", metavar="KEY=VALUE", action="append", default=[],

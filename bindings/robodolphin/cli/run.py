@@ -6,12 +6,19 @@ import os
 import time
 
 from .. import config as _config
+from .. import body
 from .. import figures
 from .. import study
 from ..gait.export import gait_summary, write_joint_table
 from ..provenance import provenance
 from ..writers import write_json
-from .common import add_common, emit, k_psi, load, out_dir
+from .common import add_common, add_format, emit, k_psi, load, out_dir, parser
+
+
+def _figure(files: dict, name: str, fig, out: str, formats) -> None:
+    """Save ``fig`` as out/name.png (plus the --format files) and record the files."""
+    for path in figures.save_all(fig, os.path.join(out, f"{name}.png"), formats):
+        files[f"{name}_{os.path.splitext(path)[1][1:]}"] = path
 
 
 def cmd_simulate(args, argv) -> int:
@@ -24,16 +31,18 @@ def cmd_simulate(args, argv) -> int:
     out = out_dir(args)
     if out:
         files = pt["result"].save(out)
-        links = pt["robot"].links
-        files["speeds_png"] = figures.save(figures.speeds_over_time(pt["result"]), os.path.join(out, "speeds.png"))
-        files["tracks_png"] = figures.save(figures.tracks(pt["result"], links), os.path.join(out, "tracks.png"))
+        res = pt["result"]
+        geom = body.Geometry.from_config(cfg, res.point_names)
+        fmt = args.format
+        _figure(files, "speeds", figures.speeds_over_time(res, steady_speed=s["steady_speed"]), out, fmt)
+        _figure(files, "tracks", figures.tracks(res, pt["robot"].links, periods=min(3.0, s["periods"]),
+                                                geometry=geom), out, fmt)
         if pt["cycle"] is not None:
             c = pt["cycle"]
-            files["torques_png"] = figures.save(figures.torques_over_period({"": (c.t, c.tau)}),
-                                                os.path.join(out, "torques.png"))
+            _figure(files, "torques", figures.torques_over_period({f"k_amp = {k:g}, psi = {p:g} deg": (c.t, c.tau)}),
+                    out, fmt)
         modified = pt["gait"] if (k, p) != (1.0, 0.0) else None
-        files["joint_angles_png"] = figures.save(figures.joint_angles(_config.base_gait(cfg), modified=modified),
-                                                 os.path.join(out, "joint_angles.png"))
+        _figure(files, "joint_angles", figures.joint_angles(_config.base_gait(cfg), modified=modified), out, fmt)
         write_json(os.path.join(out, "summary.json"), {**s, "files": files, "provenance": provenance(cfg, argv)})
     taus = ", ".join(f"{v:.4f}" for v in s["torque_amplitude"])
     emit(args, s, [
@@ -58,7 +67,7 @@ def cmd_gait(args, argv) -> int:
     out = out_dir(args)
     table = write_joint_table(cmd, os.path.join(out, "joint_table.csv"), samples=cfg["gait"]["samples"])
     png = figures.save(figures.joint_angles(base, modified=cmd if modified else None),
-                       os.path.join(out, "joint_angles.png"))
+                       os.path.join(out, "joint_angles.png"), args.format)
     summary = gait_summary(base)
     summary["k_amp"], summary["psi_deg"] = k, p
     csum = gait_summary(cmd)
@@ -94,18 +103,26 @@ def cmd_gait(args, argv) -> int:
 
 
 def add_parsers(sub) -> None:
-    p = sub.add_parser("simulate", help="one gait: run from rest and the steady cycle")
+    p = parser(sub, "simulate", "one gait: run from rest and the steady cycle",
+               "with --out DIR: series.npz (every array, all point positions), series.csv, config.json, "
+               "summary.json (summary, file list, provenance), speeds.png (u1, u2 from rest), tracks.png "
+               "(head and fluke tracks with the body, equal axes), torques.png (steady period), "
+               "joint_angles.png; --format adds .svg/.pdf of each figure. Without --out only the summary "
+               "is printed. `robodolphin animate --from DIR` makes a movie of the saved run.")
     add_common(p)
+    add_format(p)
     p.add_argument("--periods", type=float, default=None, help="from-rest run length (default sim.periods)")
     p.add_argument("--k-amp", type=float, default=None, help="fluke amplitude factor (default gait.k_amp)")
     p.add_argument("--psi-deg", type=float, default=None, help="fluke phase advance, degrees (default gait.psi_deg)")
     p.set_defaults(func=cmd_simulate)
 
-    p = sub.add_parser("gait", help="fit the body wave; joint-angle table and figure")
+    p = parser(sub, "gait", "fit the body wave; joint-angle table and figure",
+               "joint_table.csv (the servo table: M samples of each joint angle), gait.json (summary, "
+               "Fourier coefficients, configuration, provenance), joint_angles.png (--format adds .svg/.pdf).")
     add_common(p, out_required=True)
+    add_format(p)
     p.add_argument("--k-amp", metavar="K", type=float, default=None,
                    help="fluke amplitude factor k_amp >= 0 (default: gait.k_amp)")
     p.add_argument("--psi-deg", metavar="P", type=float, default=None,
                    help="fluke phase advance psi in degrees (default: gait.psi_deg)")
     p.set_defaults(func=cmd_gait)
-

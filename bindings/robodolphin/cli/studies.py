@@ -15,7 +15,7 @@ from .. import study
 from .. import sweep as _sweep
 from ..provenance import provenance
 from ..writers import write_csv, write_json
-from .common import add_common, add_ranges, emit, load, out_dir
+from .common import add_common, add_format, add_ranges, emit, load, out_dir, parser
 
 
 def _sweep_rows(args, cfg, argv, k_vals, p_vals, out, label="sweep", stats=None):
@@ -47,7 +47,7 @@ def cmd_sweep(args, argv) -> int:
     best = _best(rows, args.objective)
     failed = sum(r["status"] in ("failed", "error") for r in rows)
     if out:
-        figures.save(figures.speed_map(rows, args.objective), os.path.join(out, "speed_map.png"))
+        figures.save(figures.speed_map(rows, args.objective), os.path.join(out, "speed_map.png"), args.format)
     s = {
         "points": len(rows), "failed": failed, "objective": args.objective, "wall_time_s": wall,
         "computed": stats.get("computed"), "resumed": stats.get("resumed"), "backend": args.backend,
@@ -72,7 +72,8 @@ def cmd_optimize(args, argv) -> int:
     p_vals = _sweep.parse_range(args.psi_deg, "--psi-deg")
     out = out_dir(args)
     rows, settings = _sweep_rows(args, cfg, argv, k_vals, p_vals, out)
-    opt = _sweep.optimize(cfg, rows, args.objective, study.bounds(k_vals, p_vals), settings)
+    opt = _sweep.optimize(cfg, rows, args.objective, study.bounds(k_vals, p_vals), settings,
+                          progress=not args.no_progress)
     s = {k: opt[k] for k in ("objective", "k_amp", "psi_deg", "speed", "grid_best", "evaluations")}
     s["steady_speed"] = opt["row"]["steady_speed"]
     s["mean_speed_from_rest"] = opt["row"]["mean_speed_from_rest"]
@@ -101,7 +102,7 @@ def cmd_ks_study(args, argv) -> int:
                           not args.no_progress, args.backend, args.scheduler, settings)
     if out:
         write_csv(os.path.join(out, "ks_study.csv"), list(rows[0]), ([r[c] for c in rows[0]] for r in rows))
-        figures.save(figures.ks_curve(rows), os.path.join(out, "ks_study.png"))
+        figures.save(figures.ks_curve(rows), os.path.join(out, "ks_study.png"), args.format)
         write_json(os.path.join(out, "ks_study.json"), {"rows": rows, "ks_max": ks_max,
                                                         "provenance": provenance(cfg, argv)})
     best = max(rows, key=lambda r: r["optimized_speed"])
@@ -118,35 +119,49 @@ def cmd_report(args, argv) -> int:
     cfg = load(args)
     out = out_dir(args, "results")
     s = report.run(cfg, out, quick=args.quick, full=args.full, jobs=args.jobs,
-                   progress=not args.no_progress, argv=argv)
+                   progress=not args.no_progress, argv=argv, formats=args.format)
     emit(args, s, report.summary_lines(s, out))
     return 0
 
 
 def add_parsers(sub) -> None:
-    p = sub.add_parser("sweep", help="mean speeds over a (k_amp, psi) grid (resumable)")
+    p = parser(sub, "sweep", "mean speeds over a (k_amp, psi) grid (resumable)",
+               "sweep.csv (one row per grid point, written as chunks finish; rerunning resumes), "
+               "sweep.json (grid, settings, provenance), speed_map.png (--format adds .svg/.pdf).")
     add_common(p, out_required=True)
     add_ranges(p, "0:1:21", "0:180:181")
+    add_format(p)
     p.set_defaults(func=cmd_sweep)
 
-    p = sub.add_parser("optimize", help="grid sweep then bounded local refinement")
+    p = parser(sub, "optimize", "grid sweep then bounded local refinement",
+               "with --out DIR: the grid's sweep.csv and sweep.json (as `sweep`) and optimum.json "
+               "(the refined optimum, its row, provenance).")
     add_common(p)
     add_ranges(p, "0:1:11", "0:180:37")
     p.set_defaults(func=cmd_optimize)
 
-    p = sub.add_parser("ks-study", help="optimized speed against the amplitude bound k_s (paper Fig. 9)")
+    p = parser(sub, "ks-study", "optimized speed against the amplitude bound k_s (paper Fig. 9)",
+               "with --out DIR: ks_NN/ (one resumable sweep per k_s value), ks_study.csv, ks_study.json, "
+               "ks_study.png (--format adds .svg/.pdf).")
     add_common(p)
     add_ranges(p, None, "0:180:19")
     p.add_argument("--ks", metavar="START:STOP:COUNT", default=None,
                    help="k_s values (default: 6 values from 1 to 0.5 pi / b)")
     p.add_argument("--k-amp-count", type=int, default=6, help="k_amp grid points in [0, k_s]")
+    add_format(p)
     p.set_defaults(func=cmd_ks_study)
 
-    p = sub.add_parser("report", help="the paper's study end to end: figures and report.md")
+    p = parser(sub, "report", "the paper's study end to end: figures and report.md",
+               "into --out (default results/): report.md, report.json, fig3_speed_map_ks1.png, "
+               "fig3_speed_map_ks1_from_rest.png, fig4_joint_angles.png, fig5_speeds.png, "
+               "fig6_snapshots.png, fig7_torques.png, fig8_speed_map_ksmax.png, fig9_ks_study.png "
+               "(--format adds .svg/.pdf of each), baseline_swim.gif (the baseline's steady cycle), "
+               "and the resumable sweeps sweep_ks1/, sweep_ksmax/, ks_study/.")
     add_common(p)
     size = p.add_mutually_exclusive_group()
     size.add_argument("--quick", action="store_true", help="small grids (a smoke run)")
     size.add_argument("--full", action="store_true", help="the paper's full grids (slower)")
-    p.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
-    p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="threads")
+    p.add_argument("--no-progress", action="store_true", help="no progress bars on stderr")
+    add_format(p)
     p.set_defaults(func=cmd_report)
