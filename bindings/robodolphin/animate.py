@@ -40,7 +40,7 @@ class Clip:
     """Everything a frame shows, at the frame times ``t`` (F,)."""
 
     t: np.ndarray              # (F,) s
-    chain: np.ndarray          # (F, N+2, 2): nose, J1, ..., JN
+    chain: np.ndarray          # (F, N+1, 2): nose, J1, ..., JN
     head: np.ndarray           # (F, 2): O1
     fluke: np.ndarray          # (F, 2): H_N, where the fluke force acts
     force: np.ndarray          # (F, 2): fluke force, N

@@ -88,7 +88,7 @@ def naca_half_thickness(s, thickness: float):
 def outline(chain_xy: np.ndarray, geom: Geometry, per_link: int = 24) -> tuple[np.ndarray, np.ndarray]:
     """(body polygon (K, 2), fluke polygon (M, 2)) at one instant.
 
-    ``chain_xy``: (N+2, 2) positions of nose, J1, ..., JN.
+    ``chain_xy``: (N+1, 2) positions of nose, J1, ..., JN.
     """
     p = np.asarray(chain_xy, dtype=float)
     n = geom.links

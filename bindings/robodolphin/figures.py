@@ -174,7 +174,7 @@ def robot_outline(ax, chain_xy, geometry: "_body.Geometry", *, alpha: float = 1.
                   edge: str | None = None, zorder: float = 3.0):
     """Draw the robot's body and fluke at one instant; returns the two patches (for animation).
 
-    ``chain_xy``: (N+2, 2) positions of nose, J1, ..., JN (``res.positions[i][list(geometry.chain)]``).
+    ``chain_xy``: (N+1, 2) positions of nose, J1, ..., JN (``res.positions[i][list(geometry.chain)]``).
     """
     from matplotlib.patches import Polygon
 
@@ -268,11 +268,13 @@ def torques_over_period(curves: dict, title: str = "", *, ax=None, reference: di
     handles = [Line2D([], [], color=style.joint_color(k), lw=2.0, label=rf"$\tau_{k + 1}$") for k in range(joints)]
     gait_handles = [Line2D([], [], color="0.2", ls=styles[c % len(styles)], lw=1.3, label=" = ".join(labels))
                     for c, (labels, _) in enumerate(merged) if any(labels)]
+    marks = ("_", "x", "+", "1")
     for j, (label, amps) in enumerate((reference or {}).items()):
         x = period * (1.03 + 0.03 * j)
+        mk = marks[j % len(marks)]
         for k, a in enumerate(amps):
-            ax_.plot([x, x], [a, -a], "_", color=style.joint_color(k), ms=9, mew=2.0, clip_on=False)
-        gait_handles.append(Line2D([], [], color="0.2", marker="_", ls="none", ms=9, mew=2.0,
+            ax_.plot([x, x], [a, -a], mk, color=style.joint_color(k), ms=8, mew=2.0, clip_on=False)
+        gait_handles.append(Line2D([], [], color="0.2", marker=mk, ls="none", ms=8, mew=2.0,
                                    label=f"{label}: ± amplitude"))
     ax_.axhline(0.0, color="0.6", lw=0.6)
     ax_.set_xlim(0.0, period * (1.0 + 0.05 * bool(reference) + 0.03 * len(reference or ())))

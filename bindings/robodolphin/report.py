@@ -113,7 +113,8 @@ def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: i
         c = bl["cycle"]
         geom = body.Geometry.from_config(cfg, c.point_names)
         save(figures.snapshot_strip(c, geom, np.linspace(c.t[0], c.t[-1], 5),
-                                    "baseline steady cycle: the robot every quarter period"), "fig6_snapshots")
+                                    title="baseline steady cycle: the body every quarter period (equal axes)"),
+             "fig6_snapshots")
         phase("report: baseline animation", progress)
         clip = animate.simulate_clip(cfg, 1.0, 0.0, periods=2, fps=20, speed=0.5, steady=True)
         files["baseline_swim"] = animate.write(clip, os.path.join(out, "baseline_swim.gif"), fps=20,
