@@ -139,7 +139,7 @@ def simulate_clip(cfg: dict, k_amp: float, psi_deg: float, periods: float = 5.0,
         y0 = [0.0, 0.0, float(c.q[0, 2]), *map(float, c.u[0, :3])]
         what = "steady cycle"
     res = simulate(cfg, robot=pt["robot"], gait=pt["gait"], periods=periods, sample_times=times, y0=y0)
-    title = f"k_amp = {k_amp:g}, psi = {psi_deg:g} deg, {what}"
+    title = rf"$k_{{amp}}$ = {k_amp:g}, $\psi$ = {psi_deg:g}°, {what}"
     return from_result(res, None, vs if math.isfinite(vs) else None, title)
 
 
@@ -195,14 +195,18 @@ class _Frames:
 
         self.clip, self.size = clip, size
         w, h = size
+        # The drawing is laid out on a 6.4 in wide page whatever the size (the dpi scales it), so text
+        # and margins keep their proportions; margins in inches.
+        fw, fh = 6.4, 6.4 * h / w
+        left, right, bottom, top = 0.62 / fw, 0.12 / fw, 0.48 / fh, 0.3 / fh
         with style.context():
-            self.fig = Figure(figsize=(w / 100, h / 100), dpi=100)
+            self.fig = Figure(figsize=(fw, fh), dpi=w / fw)
             self.canvas = FigureCanvasAgg(self.fig)
-            ax = self.fig.add_axes((0.07, 0.1, 0.9, 0.8))
+            ax = self.fig.add_axes((left, bottom, 1 - left - right, 1 - bottom - top))
             self.ax = ax
             g = clip.geometry
             self.width = 1.8 * g.body_length
-            self.height = self.width * (0.8 * h) / (0.9 * w)
+            self.height = self.width * ((1 - bottom - top) * fh) / ((1 - left - right) * fw)
             self.body = robot_outline(ax, clip.chain[0], g)
             self.track, = ax.plot([], [], color=style.TRACK["head"], lw=1.2, label="head track", zorder=6)
             self.ftrack, = ax.plot([], [], color=style.TRACK["fluke"], lw=0.8, alpha=0.6, label="fluke track",
@@ -246,7 +250,14 @@ class _Frames:
                  f"fluke force {np.linalg.norm(c.force[i]):5.2f} N, {name}"]
         self.text.set_text("\n".join(lines))
         self.canvas.draw()
-        return np.asarray(self.canvas.buffer_rgba())[..., :3].copy()
+        img = np.asarray(self.canvas.buffer_rgba())[..., :3]
+        w, h = self.size
+        if img.shape[:2] != (h, w):  # a pixel lost to rounding: pad with white, or crop
+            out = np.full((h, w, 3), 255, dtype=np.uint8)
+            hh, ww = min(h, img.shape[0]), min(w, img.shape[1])
+            out[:hh, :ww] = img[:hh, :ww]
+            return out
+        return img.copy()
 
 
 def write(clip: Clip, out: str | os.PathLike, fps: float = 30.0, frame_every: int = 1,

@@ -62,7 +62,8 @@ def speed_map(rows: Sequence[dict], objective: str = "steady", title: str = "", 
     contour is drawn.  ``optimum`` ({"k_amp", "psi_deg", "speed"}: the refined
     optimum the report states) is starred, else the grid's best point is;
     ``reference`` ({"k_amp", "psi_deg", "label"}, e.g. the paper's optimum) is
-    drawn as an open diamond.
+    drawn as an open diamond, and its optional ``negative_psi`` (lo, hi) as a
+    bar at ``k_amp`` (where the paper's speed is negative).
     """
     key = "steady_speed" if objective == "steady" else "mean_speed_from_rest"
     ks, ps, Z = _grid(rows, key)
@@ -88,6 +89,11 @@ def speed_map(rows: Sequence[dict], objective: str = "steady", title: str = "", 
         if reference is not None:
             ax_.plot(reference["psi_deg"], reference["k_amp"], "D", mfc="none", mec="k", mew=1.4, ms=8,
                      clip_on=False, zorder=5, label=reference.get("label", "reference"))
+            if reference.get("negative_psi") is not None:  # (lo, hi) at k_amp: where the paper has u1 < 0
+                lo, hi = reference["negative_psi"]
+                ax_.plot([lo, hi], [reference["k_amp"]] * 2, "-", color=style.PAPER_COLOR, lw=5, clip_on=False,
+                         solid_capstyle="butt", zorder=4,
+                         label=rf"paper: $\bar u_1 < 0$ for $\psi$ in ({lo:g}°, {hi:g}°)")
         ax_.set_xlim(ps[0], ps[-1])
         ax_.set_ylim(ks[0], ks[-1])
         ax_.set_ylabel(K_AMP)
@@ -126,7 +132,7 @@ def speeds_over_time(res, title: str = "", *, ax=None, steady_speed: float | Non
     if paper_speed is not None:
         ax1.axhline(paper_speed, color=style.PAPER_COLOR, ls=":", lw=1.4, label=f"paper: {paper_speed:g} m/s")
     ax1.set_ylabel(U1)
-    ax1.legend(loc="center right", ncol=2)
+    ax1.legend(loc="best", ncol=2)
     ax1.set_title(title or "head speeds from rest")
     ax2.plot(res.t, res.u[:, 1], lw=0.7, color=style.joint_color(1))
     ax2.set_ylabel(U2)

@@ -129,8 +129,10 @@ def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: i
                              out_dir=os.path.join(out, "sweep_ks1"), progress=progress, label="k_s=1")
     sweep1_time = time.perf_counter() - t0
     opt1 = _sweep.optimize(cfg, rows1, "steady", ((0.0, 1.0), (0.0, 180.0)), settings, progress=progress)
+    neg = tuple(float(v) for v in PAPER["ks1_negative_psi"].strip("()").split(","))
     save(figures.speed_map(rows1, "steady", "steady-cycle mean speed, $k_s$ = 1", optimum=opt1,
-                           reference=_ref("ks1_k_amp", "ks1_psi_deg")), "fig3_speed_map_ks1")
+                           reference={**_ref("ks1_k_amp", "ks1_psi_deg"), "negative_psi": neg}),
+         "fig3_speed_map_ks1")
     save(figures.speed_map(rows1, "from-rest", f"mean speed over {bls['periods']:g} periods from rest, $k_s$ = 1"),
          "fig3_speed_map_ks1_from_rest")
     at_one = [r for r in rows1 if r["k_amp"] == 1.0]
