@@ -71,6 +71,7 @@ def optimize(
             f, x0, method="Nelder-Mead", bounds=[(k_lo, k_hi), (p_lo, p_hi)],
             options={"initial_simplex": simplex, "maxfev": max_evals, "xatol": 1e-3, "fatol": 1e-7},
         )
+        bar.finish()
     return {
         "objective": objective,
         "k_amp": best["k_amp"],

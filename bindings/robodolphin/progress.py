@@ -67,6 +67,13 @@ class Progress:
             if self.done >= self.total:
                 self.close()
 
+    def finish(self) -> None:
+        """Done early (e.g. the refinement converged before its budget): the bar ends full."""
+        if self._bar is not None:
+            self._bar.total = self.done
+            self._bar.refresh()
+        self.close()
+
     def close(self) -> None:
         if self._bar is not None:
             self._bar.close()
