@@ -191,6 +191,7 @@ class _Frames:
     def __init__(self, clip: Clip, size: tuple[int, int]):
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
+        from matplotlib.lines import Line2D
         from matplotlib.patches import FancyArrowPatch, Patch
 
         self.clip, self.size = clip, size
@@ -216,8 +217,11 @@ class _Frames:
             self.arrow = FancyArrowPatch((0, 0), (0, 0), arrowstyle="-|>", mutation_scale=12, lw=1.8, zorder=8)
             ax.add_patch(self.arrow)
             handles = [Patch(color=c, label=f"fluke force: {name}") for name, c in style.REGIME.values()]
-            ax.legend(handles=[self.track, *handles], loc="lower left", ncol=2, fontsize=7, frameon=True,
-                      framealpha=0.8)
+            # The legend never changes: drawn once, then pasted as pixels (a third of a frame's time otherwise).
+            key = _legend_pixels([Line2D([], [], color=style.TRACK["head"], lw=1.2, label="head track"),
+                                  *handles], self.fig.dpi)
+            pad = 4 * self.fig.dpi / 100
+            self.fig.figimage(key, xo=int(left * w + pad), yo=int(bottom * h + pad), origin="upper", zorder=20)
             self.text = ax.text(0.01, 0.97, "", transform=ax.transAxes, va="top", ha="left", fontsize=8,
                                 family="DejaVu Sans Mono",
                                 bbox=dict(boxstyle="round", fc="white", ec="0.7", alpha=0.85), zorder=10)
@@ -258,6 +262,24 @@ class _Frames:
             out[:hh, :ww] = img[:hh, :ww]
             return out
         return img.copy()
+
+
+def _legend_pixels(handles, dpi: float) -> np.ndarray:
+    """A legend rendered once on its own canvas: its RGBA pixels, cropped to its frame."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    with style.context():
+        fig = Figure(figsize=(6.4, 2.0), dpi=dpi)
+        canvas = FigureCanvasAgg(fig)
+        leg = fig.legend(handles=handles, loc="lower left", ncol=2, fontsize=7, frameon=True, framealpha=0.85)
+        canvas.draw()
+        box = leg.get_window_extent()
+        img = np.asarray(canvas.buffer_rgba())
+        H = img.shape[0]
+        x0, x1 = int(np.floor(box.x0)), int(np.ceil(box.x1))
+        y0, y1 = H - int(np.ceil(box.y1)), H - int(np.floor(box.y0))
+        return img[max(0, y0):y1, max(0, x0):x1].copy()
 
 
 def write(clip: Clip, out: str | os.PathLike, fps: float = 30.0, frame_every: int = 1,
