@@ -130,15 +130,14 @@ def simulate_clip(cfg: dict, k_amp: float, psi_deg: float, periods: float = 5.0,
     T = pt["summary"]["period_s"]
     vs = pt["summary"]["steady_speed"]
     times = frame_times(0.0, periods * T, fps, speed, frame_every)
-    y0 = None
-    what = "from rest"
     if steady:
-        c = pt["cycle"]
-        if c is None:
+        res = study.steady_run(cfg, pt, periods, sample_times=times)
+        if res is None:
             raise RuntimeError("the steady cycle did not converge for this gait; animate the run from rest")
-        y0 = [0.0, 0.0, float(c.q[0, 2]), *map(float, c.u[0, :3])]
         what = "steady cycle"
-    res = simulate(cfg, robot=pt["robot"], gait=pt["gait"], periods=periods, sample_times=times, y0=y0)
+    else:
+        res = simulate(cfg, robot=pt["robot"], gait=pt["gait"], periods=periods, sample_times=times)
+        what = "from rest"
     title = rf"$k_{{amp}}$ = {k_amp:g}, $\psi$ = {psi_deg:g}°, {what}"
     return from_result(res, None, vs if math.isfinite(vs) else None, title)
 

@@ -176,7 +176,7 @@ def tracks(res, links: int | None = None, title: str = "", *, ax=None, periods: 
     return fig
 
 
-def robot_outline(ax, chain_xy, geometry: "_body.Geometry", *, alpha: float = 1.0, color: str | None = None,
+def robot_outline(ax, chain_xy, geometry: "_body.Geometry", *, alpha: float | None = None, color=None,
                   edge: str | None = None, zorder: float = 3.0):
     """Draw the robot's body and fluke at one instant; returns the two patches (for animation).
 
@@ -199,8 +199,8 @@ def snapshot_strip(res, geometry: "_body.Geometry", times: Sequence[float] | Non
     """The body at several instants along its track, with the head and fluke tracks; equal axes.
 
     ``times`` (s, inside the run): the instants; default ``count`` instants
-    evenly over the run.  Each outline is coloured by its time (colour bar);
-    the last is filled.
+    evenly over the run.  Each outline is coloured by its time (colour bar) and
+    covers the earlier ones; the last is filled.
     """
     from matplotlib import colormaps
     from matplotlib.cm import ScalarMappable
@@ -208,7 +208,7 @@ def snapshot_strip(res, geometry: "_body.Geometry", times: Sequence[float] | Non
 
     t = res.t
     times = np.linspace(t[0], t[-1], count) if times is None else np.asarray(times, dtype=float)
-    fig, ax_ = _axes(ax, 6.4, 2.6)
+    fig, ax_ = _axes(ax, 6.4, 2.2)
     cmap = colormaps["viridis"]
     norm = Normalize(0.0, max(float(times[-1] - times[0]), 1e-9))
     sel = (t >= times[0] - 1e-9) & (t <= times[-1] + 1e-9)
@@ -218,11 +218,10 @@ def snapshot_strip(res, geometry: "_body.Geometry", times: Sequence[float] | Non
         c = cmap(0.85 * norm(ti - times[0]))
         last = i == len(times) - 1
         b, f = robot_outline(ax_, res.positions[k][list(geometry.chain)], geometry, edge=c,
-                             color=style.BODY["fill"] if last else "none", zorder=3 + 0.2 * i)
+                             color=style.BODY["fill"] if last else (1.0, 1.0, 1.0, 0.8), zorder=3 + 0.2 * i)
         b.set_linewidth(1.1)
         f.set_linewidth(1.1)
-        if last:
-            f.set_facecolor(style.BODY["fluke"])
+        f.set_facecolor(style.BODY["fluke"] if last else (1.0, 1.0, 1.0, 0.8))
     ax_.plot(o1[:, 0], o1[:, 1], lw=1.0, ls="--", color=style.TRACK["head"], label="head centre", zorder=10)
     ax_.plot(hn[:, 0], hn[:, 1], lw=1.0, ls="--", color=style.TRACK["fluke"], label="fluke, quarter chord",
              zorder=10)

@@ -77,6 +77,17 @@ def study_point(cfg: dict, k_amp: float, psi_deg: float, periods: float | None =
     return {"summary": summary, "result": res, "cycle": cycle, "gait": g, "robot": robot}
 
 
+def steady_run(cfg: dict, point: dict, periods: float, samples_per_period: int | None = None,
+               sample_times=None):
+    """A run of ``periods`` periods that starts on a study point's steady cycle (None if it failed)."""
+    c = point["cycle"]
+    if c is None:
+        return None
+    y0 = [0.0, 0.0, float(c.q[0, 2]), *map(float, c.u[0, :3])]
+    return simulate(cfg, robot=point["robot"], gait=point["gait"], periods=periods,
+                    samples_per_period=samples_per_period, sample_times=sample_times, y0=y0)
+
+
 def bounds(k_vals: Sequence[float], p_vals: Sequence[float]) -> tuple[tuple[float, float], tuple[float, float]]:
     """The optimizer's box: the grid's extent."""
     return (float(min(k_vals)), float(max(k_vals))), (float(min(p_vals)), float(max(p_vals)))
