@@ -5,8 +5,11 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
+#include <mutex>
 #include <string>
 
 #include <Eigen/Core>
@@ -23,6 +26,10 @@ namespace py = pybind11;
 using namespace robodolphin;
 
 namespace {
+
+struct StopFlag {
+  std::atomic<bool> flag{false};
+};
 
 using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
@@ -172,6 +179,14 @@ PYBIND11_MODULE(_core, m) {
       PyErr_SetObject(cls.ptr(), err.ptr());
     }
   });
+
+  // A flag the C++ loops watch: set() from any thread (e.g. a Ctrl-C handler)
+  // makes a running sweep take no new points.
+  py::class_<StopFlag>(m, "StopFlag")
+      .def(py::init<>())
+      .def("set", [](StopFlag& f) { f.flag.store(true); })
+      .def("clear", [](StopFlag& f) { f.flag.store(false); })
+      .def("is_set", [](const StopFlag& f) { return f.flag.load(); });
 
   m.def("available_models", &available_models);
   // What the core was built with, for the provenance of every result.
@@ -460,7 +475,7 @@ PYBIND11_MODULE(_core, m) {
       "sweep",
       [](const Robot& robot, const FourierGait& base, const Array& k_amp, const Array& psi, bool steady,
          bool from_rest, double from_rest_periods, double rtol, double atol, double steady_rtol, double steady_atol,
-         double steady_tol, int threads, py::object chain) {
+         double steady_tol, int threads, py::object chain, py::object on_point, py::object stop) {
         if (base.joints() != robot.links() - 1) throw std::invalid_argument("gait joint count does not match the robot");
         if (k_amp.size() != psi.size()) throw std::invalid_argument("k_amp and psi need the same length");
         if (!(from_rest_periods > 0)) throw std::invalid_argument("from_rest_periods must be > 0");
@@ -480,13 +495,8 @@ PYBIND11_MODULE(_core, m) {
         o.sim.atol = atol;
         o.steady_options = steady_options(steady_rtol, steady_atol, 3e-3, steady_tol, 25, 1e-6, 2000, 100);
         o.threads = threads;
-        std::vector<SweepRecord> recs;
-        {
-          py::gil_scoped_release release;
-          recs = sweep(robot, base, pts, o);
-        }
-        py::list out;
-        for (const auto& r : recs) {
+        StopFlag* flag = stop.is_none() ? nullptr : stop.cast<StopFlag*>();
+        auto record = [steady](const SweepRecord& r) {
           py::dict d;
           d["k_amp"] = r.k_amp;
           d["psi"] = r.psi;
@@ -497,14 +507,42 @@ PYBIND11_MODULE(_core, m) {
           d["steady"] = steady ? py::object(steady_dict(r.steady)) : py::object(py::none());
           d["wall_time"] = r.wall_time;
           d["error"] = r.error;
-          out.append(d);
+          return d;
+        };
+        // on_point(index, record) runs on the worker thread that finished the point,
+        // holding the GIL; an exception there stops the sweep and is raised here.
+        std::function<void(std::size_t, const SweepRecord&)> finished;
+        std::exception_ptr failure;
+        std::mutex failure_mutex;
+        StopFlag own_flag;
+        StopFlag* halt = flag ? flag : &own_flag;
+        if (!on_point.is_none()) {
+          finished = [&](std::size_t i, const SweepRecord& r) {
+            py::gil_scoped_acquire gil;
+            try {
+              on_point(i, record(r));
+            } catch (...) {
+              std::lock_guard<std::mutex> lock(failure_mutex);
+              if (!failure) failure = std::current_exception();
+              halt->flag.store(true);
+            }
+          };
         }
+        std::vector<SweepRecord> recs;
+        {
+          py::gil_scoped_release release;
+          recs = sweep(robot, base, pts, o, finished, &halt->flag);
+        }
+        if (failure) std::rethrow_exception(failure);
+        py::list out;
+        for (const auto& r : recs) out.append(record(r));
         return out;
       },
       py::arg("robot"), py::arg("base_gait"), py::arg("k_amp"), py::arg("psi"), py::arg("steady") = true,
       py::arg("from_rest") = true, py::arg("from_rest_periods") = 60.0, py::arg("rtol") = 1e-8,
       py::arg("atol") = 1e-10, py::arg("steady_rtol") = 1e-9, py::arg("steady_atol") = 1e-11,
-      py::arg("steady_tol") = 1e-8, py::arg("threads") = 1, py::arg("chain") = py::none());
+      py::arg("steady_tol") = 1e-8, py::arg("threads") = 1, py::arg("chain") = py::none(),
+      py::arg("on_point") = py::none(), py::arg("stop") = py::none());
 
   m.def(
       "simulate",

@@ -88,16 +88,35 @@ def assert_rows_equal(rows_a, rows_b):
         assert not diff, f"row {i} ({a['k_amp']}, {a['psi_deg']}) differs: {diff}"
 
 
-def run_and_kill(args, csv_path: Path, stderr_path: Path, timeout=120) -> str:
-    """Start a sweep in its own session, SIGKILL the whole session once sweep.csv
-    holds a data row, and return the file's text at the kill."""
+def stored_points(out: Path) -> dict[str, dict]:
+    """point_hash -> row of every point committed to DIR/sweep.sqlite (read by plain sqlite3)."""
+    import sqlite3
+
+    path = Path(out) / "sweep.sqlite"
+    if not path.exists():
+        return {}
+    db = sqlite3.connect(f"file:{path}?mode=ro", uri=True, timeout=10)
+    try:
+        return {h: json.loads(r) for h, r in db.execute("SELECT point_hash, row FROM points")}
+    except sqlite3.OperationalError:  # the schema is not there yet
+        return {}
+    finally:
+        db.close()
+
+
+def run_and_kill(args, out: Path, stderr_path: Path, timeout=120, min_points=1, delay=0.0) -> dict[str, dict]:
+    """Start a sweep in its own session, SIGKILL the whole session once its store
+    holds ``min_points`` finished points (then ``delay`` seconds more), and return
+    the stored points at the kill."""
     with open(stderr_path, "w") as err:
-        proc = subprocess.Popen([EXE, *args], stdout=subprocess.DEVNULL, stderr=err, start_new_session=True)
+        proc = subprocess.Popen([EXE, *map(str, args)], stdout=subprocess.DEVNULL, stderr=err,
+                                start_new_session=True)
     pgid = proc.pid
     deadline = time.monotonic() + timeout
     try:
         while proc.poll() is None and time.monotonic() < deadline:
-            if csv_path.exists() and len(complete_data_lines(csv_path.read_text())) >= 1:
+            if len(stored_points(out)) >= min_points:
+                time.sleep(delay)
                 os.killpg(pgid, signal.SIGKILL)
                 break
             time.sleep(0.003)
@@ -117,4 +136,4 @@ def run_and_kill(args, csv_path: Path, stderr_path: Path, timeout=120) -> str:
     assert proc.returncode == -signal.SIGKILL, (
         f"the sweep was not killed midway (exit {proc.returncode}); stderr:\n{stderr_path.read_text()}"
     )
-    return csv_path.read_text()
+    return stored_points(out)

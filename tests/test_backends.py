@@ -8,9 +8,7 @@ import json
 import pytest
 
 from robodolphin import sweep as sw
-from helpers import (
-    GRID_TOTAL, SWEEP_CMD, assert_rows_equal, assert_same_except_wall_time, complete_data_lines, run_and_kill, run_ok,
-)
+from helpers import GRID_TOTAL, SWEEP_CMD, assert_rows_equal, assert_same_except_wall_time, run_and_kill, run_ok, stored_points
 
 
 # --------------------------------------------------------------------------
@@ -28,22 +26,19 @@ def _have_dask() -> bool:
 def test_dask_backend_equals_threads_and_resumes_after_kill(tmp_path, reference_sweep):
     ref_dir, _ = reference_sweep
     out = tmp_path / "dask"
-    csv_path = out / "sweep.csv"
     cmd = [*SWEEP_CMD, "--backend", "dask", "--jobs", "2", "--out", str(out)]
 
-    at_kill = run_and_kill(cmd, csv_path, tmp_path / "stderr.txt")
-    done_lines = complete_data_lines(at_kill)
-    assert at_kill.endswith("\n")
-    assert 1 <= len(done_lines) < GRID_TOTAL
+    at_kill = run_and_kill(cmd, out, tmp_path / "stderr.txt")
+    assert 1 <= len(at_kill) < GRID_TOTAL
 
     s = json.loads(run_ok(cmd).stdout)
     assert s["backend"] == "dask"
-    assert s["resumed"] == len(done_lines)
-    assert s["computed"] == GRID_TOTAL - len(done_lines)
-    final_lines = set(complete_data_lines(csv_path.read_text()))
-    assert all(ln in final_lines for ln in done_lines)
+    assert s["resumed"] == len(at_kill)
+    assert s["computed"] == GRID_TOTAL - len(at_kill)
+    final = stored_points(out)
+    assert all(final[h] == row for h, row in at_kill.items())
     # Every row was computed on a Dask worker; the numbers equal the threads backend's.
-    assert_same_except_wall_time(csv_path, ref_dir / "sweep.csv")
+    assert_same_except_wall_time(out / "sweep.csv", ref_dir / "sweep.csv")
 
 
 def test_dask_worker_dying_mid_chunk_loses_nothing(tmp_path, cfg_fast, monkeypatch):
@@ -61,4 +56,4 @@ def test_dask_worker_dying_mid_chunk_loses_nothing(tmp_path, cfg_fast, monkeypat
                         backend="dask")
     assert marker.exists(), "the fault was not injected: no worker died"
     assert_rows_equal(rows, ref)
-    assert len(sw.read_rows(str(tmp_path / "dask" / "sweep.csv"))) == len(pts)
+    assert len(stored_points(tmp_path / "dask")) == len(pts)

@@ -4,9 +4,9 @@ and names the offending key."""
 
 from __future__ import annotations
 
-import csv
 import json
 import math
+import random
 import re
 
 import numpy as np
@@ -15,7 +15,8 @@ import pytest
 import robodolphin as rd
 from robodolphin import _core
 from helpers import (
-    DOC_COLUMNS, FAST, GRID_TOTAL, REPO, SWEEP_CMD, assert_same_except_wall_time, complete_data_lines, is_png, read_csv, run_and_kill, run_cli, run_json, run_ok,
+    DOC_COLUMNS, FAST, GRID_TOTAL, REPO, SWEEP_CMD, assert_same_except_wall_time, is_png, read_csv, run_and_kill,
+    run_cli, run_json, run_ok, stored_points,
 )
 
 
@@ -23,44 +24,46 @@ from helpers import (
 # 3. kill and resume
 # --------------------------------------------------------------------------
 def test_cli_sweep_killed_resumes_to_the_uninterrupted_result(tmp_path, reference_sweep):
+    """SIGKILL at several random moments of the same sweep: every point committed before a
+    kill stays as it was, each rerun computes exactly the missing points, and the final
+    results equal an uninterrupted run (which used 2 threads)."""
     ref_dir, ref_summary = reference_sweep
     assert ref_summary["points"] == GRID_TOTAL
     assert ref_summary["computed"] == GRID_TOTAL and ref_summary["resumed"] == 0
     out = tmp_path / "killed"
-    csv_path = out / "sweep.csv"
     cmd = [*SWEEP_CMD, "--jobs", "1", "--out", str(out)]
-
-    at_kill = run_and_kill(cmd, csv_path, tmp_path / "stderr.txt")
-    done_lines = complete_data_lines(at_kill)
-    assert at_kill.endswith("\n"), "a killed sweep left a torn row"
-    assert 1 <= len(done_lines) < GRID_TOTAL
-    header = at_kill.splitlines()[0].split(",")
-    assert all(len(next(csv.reader([ln]))) == len(header) for ln in done_lines)
+    rng = random.Random(20261214)
+    kept: dict = {}
+    for attempt in range(3):
+        target = len(kept) + rng.randint(1, 4)
+        at_kill = run_and_kill(cmd, out, tmp_path / f"stderr{attempt}.txt", min_points=target,
+                               delay=rng.uniform(0.0, 0.05))
+        assert len(kept) < len(at_kill) < GRID_TOTAL
+        assert all(at_kill[h] == row for h, row in kept.items()), "a committed point changed"
+        kept = at_kill
 
     # The same command resumes and computes only what is missing.
     s = json.loads(run_ok(cmd).stdout)
     assert s["points"] == GRID_TOTAL
-    assert s["resumed"] == len(done_lines) > 0
-    assert s["computed"] == GRID_TOTAL - len(done_lines) < GRID_TOTAL
-    final = csv_path.read_text()
-    final_lines = set(complete_data_lines(final))
-    assert len(final_lines) == GRID_TOTAL
-    for ln in done_lines:
-        assert ln in final_lines, f"a row finished before the kill changed: {ln!r}"
-    # Equal to the uninterrupted run (which used 2 threads), in grid order.
+    assert s["resumed"] == len(kept) > 0
+    assert s["computed"] == GRID_TOTAL - len(kept)
+    final = stored_points(out)
+    assert len(final) == GRID_TOTAL and all(final[h] == row for h, row in kept.items())
+    csv_path = out / "sweep.csv"
     assert_same_except_wall_time(csv_path, ref_dir / "sweep.csv")
 
-    # A finished sweep: nothing to compute, the file is unchanged.
+    # A finished sweep: nothing to compute, the export is the same.
+    text = csv_path.read_text()
     s2 = json.loads(run_ok(cmd).stdout)
     assert s2["computed"] == 0 and s2["resumed"] == GRID_TOTAL
-    assert csv_path.read_text() == final
+    assert csv_path.read_text() == text
 
     # Another configuration in the same --out is refused and changes nothing.
     bad = run_cli([*cmd, "--set", "hydro.alpha_stall_deg=14"])
     assert bad.returncode == 2, bad.stderr
     assert str(out) in bad.stderr or "--out" in bad.stderr
     assert "Traceback" not in bad.stderr
-    assert csv_path.read_text() == final
+    assert stored_points(out) == final and csv_path.read_text() == text
 
 
 # --------------------------------------------------------------------------

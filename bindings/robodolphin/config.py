@@ -14,10 +14,13 @@ from __future__ import annotations
 import copy
 import json
 import math
+import numbers
 import os
 import tomllib
 from importlib import resources
 from typing import Any, Iterable
+
+import numpy as np
 
 from . import _core
 from .gait import _checks
@@ -40,6 +43,8 @@ _SIM_DEFAULTS = {
     "integrator": "cvode",     # "cvode" | "rk4"
     "rk4_steps_per_period": 4000,
 }
+
+INTEGRATORS = ("cvode", "rk4")  # the C++ core's integrators
 
 _ROBOT_KEYS = ("mass", "length", "inertia", "area", "mass_centre", "hydro_centre")
 _HYDRO_KEYS = (
@@ -79,15 +84,27 @@ def set_value(cfg: dict, key: str, value: Any) -> None:
     cfg[section][name] = value
 
 
+def _path(name: str, path: Any) -> str:
+    if isinstance(path, bool) or not isinstance(path, (str, os.PathLike)):
+        raise ConfigError(f"{name} must be a file path (str or os.PathLike), got {type(path).__name__} {path!r}")
+    return os.fspath(path)
+
+
 def read_toml(path: str | os.PathLike) -> dict[str, Any]:
     """A TOML file's tables; ConfigError naming the file when unreadable or invalid."""
+    p = _path("config path", path)
     try:
-        with open(path, "rb") as fh:
+        with open(p, "rb") as fh:
             return tomllib.load(fh)
     except tomllib.TOMLDecodeError as e:
-        raise ConfigError(f"config {os.fspath(path)}: invalid TOML: {e}") from None
+        raise ConfigError(f"config {p}: invalid TOML: {e}") from None
+    except UnicodeDecodeError as e:
+        raise ConfigError(f"config {p}: not a TOML file (not UTF-8 text: byte 0x{e.object[e.start]:02x} "
+                          f"at offset {e.start})") from None
+    except IsADirectoryError:
+        raise ConfigError(f"config {p}: is a directory, not a TOML file") from None
     except OSError as e:
-        raise ConfigError(f"config {os.fspath(path)}: cannot read: {e.strerror}") from None
+        raise ConfigError(f"config {p}: cannot read: {e.strerror}") from None
 
 
 def parse_literal(key: str, text: str) -> Any:
@@ -105,7 +122,11 @@ def parse_literal(key: str, text: str) -> Any:
 
 def apply_overrides(cfg: dict, overrides: Iterable[str]) -> dict:
     """Apply ``section.key=value`` strings in place; returns cfg."""
+    if isinstance(overrides, (str, bytes)):
+        raise ConfigError(f"overrides must be a list of 'section.key=value' strings, got the string {overrides!r}")
     for item in overrides or ():
+        if not isinstance(item, str):
+            raise ConfigError(f"overrides must be 'section.key=value' strings, got {type(item).__name__} {item!r}")
         if "=" not in item:
             raise ConfigError(f"--set {item!r}: expected key=value, e.g. hydro.d=0.02")
         key, text = item.split("=", 1)
@@ -118,6 +139,7 @@ def load_config(path: str | os.PathLike | None = None, overrides: Iterable[str] 
     """The paper preset, updated from a TOML file (if given) and overrides."""
     cfg = default_config()
     if path is not None:
+        path = _path("load_config's path", path)
         data = read_toml(path)
         for section, table in data.items():
             if not isinstance(table, dict):
@@ -129,8 +151,8 @@ def load_config(path: str | os.PathLike | None = None, overrides: Iterable[str] 
     return cfg
 
 
-def _number(key: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+def number(key: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise ConfigError(f"{key} must be a number, got {value!r}")
     x = float(value)
     if not math.isfinite(x):
@@ -141,12 +163,20 @@ def _number(key: str, value: Any) -> float:
 def _numbers(key: str, value: Any, n: int | None) -> list[float]:
     if not isinstance(value, (list, tuple)):
         raise ConfigError(f"{key} must be a list of numbers, got {value!r}")
-    out = [_number(f"{key}[{i}]", v) for i, v in enumerate(value)]
+    out = [number(f"{key}[{i}]", v) for i, v in enumerate(value)]
     if n is not None and len(out) != n:
         raise ConfigError(
             f"{key} must have one entry per link: robot.mass gives {n} links, {key} has {len(out)}"
         )
     return out
+
+
+def integer(key: str, value: Any) -> int:
+    """An integer setting within its range (_INT_RANGES by the key's last part)."""
+    lo, hi = _INT_RANGES[key.rsplit(".", 1)[-1]]
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not lo <= value <= hi:
+        raise ConfigError(f"{key} must be an integer in [{lo}, {hi:g}], got {value!r}")
+    return int(value)
 
 
 def _flag(key: str, value: Any) -> bool:
@@ -155,8 +185,39 @@ def _flag(key: str, value: Any) -> bool:
     return value
 
 
+def check_structure(cfg: Any, name: str = "cfg") -> None:
+    """A configuration is a dict of the known sections, each a dict of known keys, none missing."""
+    if isinstance(cfg, (str, os.PathLike)):
+        raise ConfigError(f"{name} must be a configuration dict (from rd.load_config()), got the path {cfg!r}; "
+                          "load a file with rd.load_config(path)")
+    if not isinstance(cfg, dict):
+        raise ConfigError(f"{name} must be a configuration dict (from rd.load_config()), "
+                          f"got {type(cfg).__name__}")
+    missing = [s for s in _DEFAULT if s not in cfg]
+    if missing:
+        raise ConfigError(f"{name} is missing the section(s) {', '.join(missing)} "
+                          "(start from rd.load_config() or rd.default_config())")
+    for section, table in cfg.items():
+        if section not in _DEFAULT:
+            raise ConfigError(f"unknown section '{section}' (known: {', '.join(_DEFAULT)})")
+        if not isinstance(table, dict):
+            raise ConfigError(f"[{section}] must be a dict of keys, got {type(table).__name__}")
+        for key in table:
+            if key not in _DEFAULT[section]:
+                raise ConfigError(f"unknown key '{section}.{key}' (known in [{section}]: "
+                                  f"{', '.join(_known(section))})")
+        gone = [k for k in _DEFAULT[section] if k not in table]
+        if gone:
+            raise ConfigError(f"[{section}] is missing the key(s) {', '.join(f'{section}.{k}' for k in gone)}")
+
+
+# Integer settings and their ranges (checked before they reach the C++ core).
+_INT_RANGES = {"samples_per_period": (1, 1_000_000), "rk4_steps_per_period": (1, 100_000_000)}
+
+
 def validate(cfg: dict) -> None:
     """Type and shape checks (ranges are checked by robot() and gait())."""
+    check_structure(cfg)
     r = cfg["robot"]
     n = len(_numbers("robot.mass", r["mass"], None))
     if n < 2:
@@ -166,30 +227,29 @@ def validate(cfg: dict) -> None:
     h = cfg["hydro"]
     _numbers("hydro.C_N", h["C_N"], n)
     for k in ("rho", "head_axial_area", "C_D1", "AR", "e", "C_Dx", "alpha_stall_deg", "g", "d"):
-        _number(f"hydro.{k}", h[k])
+        number(f"hydro.{k}", h[k])
     for k in ("head_drag", "tail_drag", "fluke_force", "buoyancy"):
         _flag(f"hydro.{k}", h[k])
     if h["plate_model"] not in ("paper", "sin"):
         raise ConfigError(f"hydro.plate_model must be \"paper\" or \"sin\", got {h['plate_model']!r}")
     s = cfg["sim"]
-    periods = _number("sim.periods", s["periods"])
+    periods = number("sim.periods", s["periods"])
     if not 0 < periods <= 1e5:
-        raise ConfigError(f"sim.periods must be in (0, 1e5], got {periods}")
+        raise ConfigError(f"sim.periods must be in (0, 1e5], got {periods:g}")
     for k in ("rtol", "atol"):
-        v = _number(f"sim.{k}", s[k])
+        v = number(f"sim.{k}", s[k])
         if not 0 < v < 1:
-            raise ConfigError(f"sim.{k} must be in (0, 1), got {v}")
-    for k in ("samples_per_period", "rk4_steps_per_period"):
-        v = s[k]
-        if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-            raise ConfigError(f"sim.{k} must be a positive integer, got {v!r}")
-    if s["integrator"] not in ("cvode", "rk4"):
-        raise ConfigError(f"sim.integrator must be \"cvode\" or \"rk4\", got {s['integrator']!r}")
+            raise ConfigError(f"sim.{k} must be in (0, 1), got {v:g}")
+    for k in _INT_RANGES:
+        integer(f"sim.{k}", s[k])
+    if s["integrator"] not in INTEGRATORS:
+        raise ConfigError(f"sim.integrator must be one of {', '.join(map(repr, INTEGRATORS))}, "
+                          f"got {s['integrator']!r}")
     g = cfg["gait"]
-    k_amp = _number("gait.k_amp", g["k_amp"])
+    k_amp = number("gait.k_amp", g["k_amp"])
     if k_amp < 0:
-        raise ConfigError(f"gait.k_amp must be >= 0, got {k_amp}")
-    _number("gait.psi_deg", g["psi_deg"])
+        raise ConfigError(f"gait.k_amp must be >= 0, got {k_amp:g}")
+    number("gait.psi_deg", g["psi_deg"])
 
 
 def robot(cfg: dict) -> "_core.Robot":
@@ -237,8 +297,8 @@ def gait(cfg: dict, k_amp: float | None = None, psi_deg: float | None = None) ->
     g = cfg["gait"]
     k = g["k_amp"] if k_amp is None else k_amp
     p = g["psi_deg"] if psi_deg is None else psi_deg
-    k = _number("k_amp", k)
-    p = _number("psi_deg", p)
+    k = number("k_amp", k)
+    p = number("psi_deg", p)
     if k < 0:
-        raise ConfigError(f"k_amp must be >= 0, got {k}")
+        raise ConfigError(f"k_amp must be >= 0, got {k:g}")
     return base_gait(cfg).with_fluke(k, math.radians(p))

@@ -15,7 +15,7 @@ import functools
 import json
 import math
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -135,11 +135,15 @@ def _row(rec: dict, total_mass: float, joints: int) -> dict:
 
 def evaluate_points(
     robot, base_gait, points: Sequence[tuple[float, float]], settings: SweepSettings, threads: int = 1,
-    chains: Sequence[int] | None = None,
+    chains: Sequence[int] | None = None, on_row: Callable[[dict], None] | None = None,
+    stop: "_core.StopFlag | None" = None,
 ) -> list[dict]:
     """Compute the rows of the given (k_amp, psi_deg) points (C++, GIL released).
 
     chains: optional warm-start chain id per point (used in steady-only sweeps).
+    on_row(row) is called as each point finishes (from a worker thread); when
+    ``stop`` is set the C++ threads take no new points, and the rows of the
+    points never started have the error "interrupted".
     """
     if not points:
         return []
@@ -148,18 +152,22 @@ def evaluate_points(
     chain = None
     if chains is not None and not settings.from_rest:
         chain = np.asarray(chains, dtype=np.int64)
+
+    def row_of(i: int, rec: dict) -> dict:
+        row = _row(rec, robot.total_mass, robot.links - 1)
+        # The row keeps the requested psi exactly (not radians round-tripped).
+        row["k_amp"], row["psi_deg"] = float(points[i][0]), float(points[i][1])
+        return row
+
     recs = _core.sweep(
         robot, base_gait, k, psi,
         steady=settings.steady, from_rest=settings.from_rest,
         from_rest_periods=settings.from_rest_periods, rtol=settings.rtol, atol=settings.atol,
         steady_rtol=settings.steady_rtol, steady_atol=settings.steady_atol,
         steady_tol=settings.steady_tol, threads=threads, chain=chain,
+        on_point=None if on_row is None else (lambda i, rec: on_row(row_of(i, rec))), stop=stop,
     )
-    rows = [_row(r, robot.total_mass, robot.links - 1) for r in recs]
-    # The row keeps the requested psi exactly (not radians round-tripped).
-    for row, p in zip(rows, points):
-        row["k_amp"], row["psi_deg"] = float(p[0]), float(p[1])
-    return rows
+    return [row_of(i, r) for i, r in enumerate(recs)]
 
 
 def objective_value(row: dict, objective: str) -> float:

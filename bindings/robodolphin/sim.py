@@ -5,7 +5,6 @@ from __future__ import annotations
 import csv
 import dataclasses
 import json
-import math
 import os
 from typing import Any, Sequence
 
@@ -146,45 +145,71 @@ def simulate(
     the C++ core runs.
     """
     cfg = _config.default_config() if cfg is None else cfg
+    _config.check_structure(cfg)
     sim = cfg["sim"]
     if robot is None:
         robot = _config.robot(cfg)
+    elif not isinstance(robot, _core.Robot):
+        raise ValueError(f"robot must be a robodolphin Robot (rd.config_robot(cfg)), got {type(robot).__name__}")
     if gait is None:
         gait = _config.gait(cfg, k_amp, psi_deg)
     elif k_amp is not None or psi_deg is not None:
         raise ValueError("k_amp/psi_deg modify the configuration's gait; pass them without gait=")
-    core_gait = _config.core_gait(gait) if isinstance(gait, _FourierGait) else gait
+    if isinstance(gait, _FourierGait):
+        core_gait = _config.core_gait(gait)
+    elif isinstance(gait, _core.FourierGait):
+        core_gait = gait
+    else:
+        raise ValueError(f"gait must be a FourierGait (rd.config_gait(cfg)), got {type(gait).__name__}")
     if core_gait.joints != robot.links - 1:
         raise ValueError(
             f"gait has {core_gait.joints} joints; the {robot.links}-link robot needs {robot.links - 1}"
         )
+    periods = _config.number("periods", sim["periods"] if periods is None else periods)
+    if not 0 < periods <= 1e5:
+        raise ValueError(f"periods must be in (0, 1e5], got {periods:g}")
+    spp = _config.integer("samples_per_period", sim["samples_per_period"] if samples_per_period is None
+                          else samples_per_period)
+    steps = _config.integer("rk4_steps_per_period", sim["rk4_steps_per_period"] if rk4_steps_per_period is None
+                            else rk4_steps_per_period)
+    tol = {}
+    for name, value in (("rtol", rtol), ("atol", atol)):
+        v = _config.number(name, sim[name] if value is None else value)
+        if not 0 < v < 1:
+            raise ValueError(f"{name} must be in (0, 1), got {v:g}")
+        tol[name] = v
+    method = sim["integrator"] if integrator is None else integrator
+    if method not in _config.INTEGRATORS:
+        raise ValueError(f"integrator must be one of {', '.join(_config.INTEGRATORS)}, got {method!r}")
     kwargs: dict[str, Any] = dict(
-        periods=float(sim["periods"] if periods is None else periods),
-        samples_per_period=int(sim["samples_per_period"] if samples_per_period is None else samples_per_period),
-        integrator=sim["integrator"] if integrator is None else integrator,
-        rtol=float(sim["rtol"] if rtol is None else rtol),
-        atol=float(sim["atol"] if atol is None else atol),
-        rk4_steps_per_period=int(sim["rk4_steps_per_period"] if rk4_steps_per_period is None else rk4_steps_per_period),
-        t0=float(t0),
-        locate_stall=bool(locate_stall),
+        periods=periods, samples_per_period=spp, integrator=method, rk4_steps_per_period=steps,
+        t0=_config.number("t0", t0), locate_stall=bool(locate_stall), **tol,
     )
-    if not math.isfinite(kwargs["t0"]):
-        raise ValueError("t0 must be finite")
-    if sample_times is None and kwargs["periods"] * kwargs["samples_per_period"] > MAX_SAMPLES:
-        raise ValueError(
-            f"periods x samples_per_period = {kwargs['periods'] * kwargs['samples_per_period']:.0f} recorded "
-            f"samples; at most {MAX_SAMPLES} (lower samples_per_period or pass sample_times)"
-        )
-    if sample_times is not None:
-        kwargs["sample_times"] = _check_array("sample_times", sample_times)
+    if sample_times is None:
+        if periods * spp > MAX_SAMPLES:
+            raise ValueError(
+                f"periods x samples_per_period = {periods * spp:.0f} recorded samples; at most {MAX_SAMPLES} "
+                "(lower samples_per_period or pass sample_times)"
+            )
+    else:
+        st = np.asarray(sample_times, dtype=float)
+        if st.ndim != 1 or st.size == 0:
+            raise ValueError(f"sample_times must be a non-empty 1-D sequence of times (s), got shape {st.shape}")
+        if st.size > MAX_SAMPLES:
+            raise ValueError(f"sample_times has {st.size} entries; at most {MAX_SAMPLES} recorded samples")
+        kwargs["sample_times"] = _check_array("sample_times", st)
     if y0 is not None:
         kwargs["y0"] = _check_array("y0", y0)
     if torques is not None:
+        if not isinstance(torques, (tuple, list)) or len(torques) != 2:
+            raise ValueError("torques must be a pair (times (S,), values (S, N-1))")
         times, values = torques
         tt = np.asarray(times, dtype=float)
         tv = np.asarray(values, dtype=float)
         if tv.ndim == 1:
             tv = tv[:, None]
+        if tt.ndim != 1 or tv.ndim != 2 or tv.shape[0] != tt.size:
+            raise ValueError(f"torques: times must be (S,) and values (S, N-1); got {tt.shape} and {tv.shape}")
         kwargs["torque_times"] = tt
         kwargs["torque_values"] = tv
     raw = _core.simulate(robot, core_gait, **kwargs)

@@ -1,53 +1,230 @@
-"""The sweep's results on disk: ``sweep.csv`` and ``sweep.json`` in an output directory.
+"""The results store of a sweep: an SQLite database in the output directory.
 
-Finished chunks are appended and synced, so a sweep that is killed keeps
-every finished row; rerunning the same command resumes.  A row cut off by a
-crash, or malformed, is not taken as finished.  When every point is done the
-CSV is rewritten in grid order, so the file does not depend on the thread
-count or backend.
+``DIR/sweep.sqlite`` holds every finished point: its row (every output
+column), the hash of everything that defines its numbers (the full resolved
+configuration of the point, the sweep settings, the warm-start chain that led
+to it, the package version and the compiled model's definition hash), and the
+time it finished.  Each point is committed in its own transaction as it
+finishes (WAL journal), so a kill loses at most the points in flight, and a
+point is reused only when its hash matches.
+
+``sweep.csv`` and ``sweep.json`` are exports written from the database
+(atomically: a temporary file renamed over the old one); resume never reads
+them, so a CSV edited, truncated, deleted or filled with garbage cannot change
+a result.
+
+One sweep at a time writes into a directory: the store takes an exclusive
+lock (``DIR/.sweep.lock``, released by the kernel when the process dies), and
+a second process is refused with a message naming the holder.
 """
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import fcntl
+import hashlib
 import json
 import math
 import os
-from typing import Any, Iterable
+import shutil
+import socket
+import sqlite3
+import time
+from typing import Any, Iterable, Sequence
 
 from .config import ConfigError
 from .evaluate import columns
-from .writers import write_csv
+from .writers import write_csv, write_json
+
+DB_NAME = "sweep.sqlite"
+LOCK_NAME = ".sweep.lock"
+SCHEMA_VERSION = 1
+
+_SCHEMA = """
+CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS points (
+    point_hash TEXT PRIMARY KEY,
+    point TEXT NOT NULL,          -- JSON: the varied values, e.g. [k_amp, psi_deg]
+    row TEXT NOT NULL,            -- JSON: every output column (NaN kept)
+    code_version TEXT NOT NULL,
+    finished REAL NOT NULL        -- Unix time
+);
+"""
 
 
-def _key(k_amp: float, psi_deg: float) -> tuple[str, str]:
-    return (repr(float(k_amp)), repr(float(psi_deg)))
+def canonical(doc: Any) -> str:
+    """JSON with sorted keys and exact floats: the text that is hashed."""
+    return json.dumps(doc, sort_keys=True, separators=(",", ":"), allow_nan=True)
+
+
+def digest(doc: Any) -> str:
+    return hashlib.sha256(canonical(doc).encode()).hexdigest()
 
 
 def _fmt(v: Any) -> str:
     if isinstance(v, float):
-        return repr(v)
+        return "" if math.isnan(v) else repr(v)
     return str(v)
 
 
-def _repair_tail(path: str) -> None:
-    """Drop a last line cut off mid-write (no newline): it is not a finished row,
-    and the next append must start on a line of its own."""
-    with open(path, "rb+") as fh:
-        data = fh.read()
-        if data and not data.endswith(b"\n"):
-            fh.truncate(data.rfind(b"\n") + 1)
+class StoreError(RuntimeError):
+    """The store could not be written (disk full, permissions): the message names the file
+    and what was kept."""
 
 
-_STATUSES = ("newton", "integration", "failed", "error", "ok")
+class SweepStore:
+    """The database of one sweep directory.
+
+    ``base`` identifies the sweep (the configuration without the varied keys,
+    and the settings): a directory holding points of another base is refused.
+    """
+
+    def __init__(self, out_dir: str, base: dict, joints: int = 3):
+        self.dir = os.fspath(out_dir)
+        self.columns = columns(joints)
+        self.path = os.path.join(self.dir, DB_NAME)
+        self.csv = os.path.join(self.dir, "sweep.csv")
+        self.meta_path = os.path.join(self.dir, "sweep.json")
+        self.base_hash = digest(base)
+        self._lock = None
+        try:
+            os.makedirs(self.dir, exist_ok=True)
+        except OSError as e:
+            raise ConfigError(f"--out {self.dir}: cannot create the directory: {e.strerror}") from None
+        self._lock = self._acquire_lock()
+        try:
+            self.db = self._open()
+            self._check_base(base)
+        except BaseException:
+            self.close()
+            raise
+
+    # --- lifetime ----------------------------------------------------------------
+    def _acquire_lock(self):
+        path = os.path.join(self.dir, LOCK_NAME)
+        fh = open(path, "a+")
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            fh.seek(0)
+            holder = fh.read().strip() or "another process"
+            fh.close()
+            raise ConfigError(f"--out {self.dir}: another sweep ({holder}) is writing into this directory; "
+                              "wait for it to finish or use another --out") from None
+        fh.seek(0)
+        fh.truncate()
+        fh.write(f"pid {os.getpid()} on {socket.gethostname()}, since {time.strftime('%Y-%m-%d %H:%M:%S')}\n")
+        fh.flush()
+        return fh
+
+    def _open(self) -> sqlite3.Connection:
+        try:
+            db = sqlite3.connect(self.path, timeout=30.0, isolation_level=None)
+            db.execute("PRAGMA journal_mode=WAL")
+            # WAL + NORMAL: a commit survives the process being killed (it is in the
+            # OS's hands); only a power cut can lose the last commits.
+            db.execute("PRAGMA synchronous=NORMAL")
+            db.executescript(_SCHEMA)
+        except sqlite3.DatabaseError as e:
+            raise ConfigError(f"--out {self.dir}: {DB_NAME} is not a robodolphin results store ({e}); "
+                              "move it away or use another --out") from None
+        return db
+
+    def close(self) -> None:
+        db = getattr(self, "db", None)
+        if db is not None:
+            with contextlib.suppress(sqlite3.Error):
+                db.close()
+            self.db = None
+        if self._lock is not None:
+            self._lock.close()  # releases the flock
+            self._lock = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    # --- identity ------------------------------------------------------------------
+    def _meta(self, key: str) -> str | None:
+        row = self.db.execute("SELECT value FROM meta WHERE key = ?", (key,)).fetchone()
+        return row[0] if row else None
+
+    def _check_base(self, base: dict) -> None:
+        version = self._meta("schema_version")
+        if version is not None and int(version) != SCHEMA_VERSION:
+            raise ConfigError(f"--out {self.dir}: {DB_NAME} has schema version {version}, this robodolphin "
+                              f"writes version {SCHEMA_VERSION}; use another --out")
+        old = self._meta("base_hash")
+        if old is not None and old != self.base_hash:
+            raise ConfigError(
+                f"--out {self.dir} holds a sweep with a different configuration or settings; "
+                "use a new directory (or delete its sweep.sqlite)")
+        if old is None:
+            self._write(lambda: self.db.executemany(
+                "INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)",
+                [("schema_version", str(SCHEMA_VERSION)), ("base_hash", self.base_hash),
+                 ("base", canonical(base)), ("created", str(time.time()))]))
+
+    # --- points ---------------------------------------------------------------------
+    def _write(self, fn):
+        try:
+            self.db.execute("BEGIN IMMEDIATE")
+            fn()
+            self.db.execute("COMMIT")
+        except sqlite3.Error as e:
+            with contextlib.suppress(sqlite3.Error):
+                self.db.execute("ROLLBACK")
+            kept = f"{self.count_safely()} finished points are kept there; free space and rerun to resume"
+            if isinstance(e, sqlite3.OperationalError) and "full" in str(e).lower():
+                raise StoreError(f"disk full writing {self.path}; {kept}") from None
+            raise StoreError(f"cannot write {self.path}: {e}; {kept}") from None
+
+    def done(self, hashes: Iterable[str]) -> dict[str, dict]:
+        """The stored rows of the given point hashes (the ones that are finished)."""
+        out = {}
+        hashes = list(hashes)
+        for i in range(0, len(hashes), 500):
+            part = hashes[i : i + 500]
+            q = f"SELECT point_hash, row FROM points WHERE point_hash IN ({','.join('?' * len(part))})"
+            for h, row in self.db.execute(q, part):
+                out[h] = json.loads(row)
+        return out
+
+    def add(self, point_hash: str, point: Sequence[float], row: dict, code_version: str) -> None:
+        """Commit one finished point (its own transaction)."""
+        self._write(lambda: self.db.execute(
+            "INSERT OR IGNORE INTO points (point_hash, point, row, code_version, finished) VALUES (?, ?, ?, ?, ?)",
+            (point_hash, json.dumps(list(point)), json.dumps(row, allow_nan=True), code_version, time.time())))
+
+    def count(self) -> int:
+        return int(self.db.execute("SELECT COUNT(*) FROM points").fetchone()[0])
+
+    def count_safely(self) -> str:
+        try:
+            return str(self.count())
+        except sqlite3.Error:
+            return "the"
+
+    # --- exports ----------------------------------------------------------------------
+    def export(self, rows: Sequence[dict | None], meta: dict) -> None:
+        """sweep.csv (the finished rows, in grid order) and sweep.json, each atomically."""
+        if os.path.exists(self.csv) and not os.path.exists(self.meta_path):
+            # A CSV this store did not write: keep it rather than overwrite it silently.
+            shutil.copy2(self.csv, self.csv + ".bak")
+        try:
+            write_csv(self.csv, self.columns, ([_fmt(r[c]) for c in self.columns] for r in rows if r is not None))
+            write_json(self.meta_path, meta)
+        except OSError as e:
+            raise StoreError(f"cannot write the export {e.filename or self.csv}: {e.strerror or e}; "
+                             f"every finished point is kept in {self.path}") from None
 
 
-def read_rows(path: str, joints: int = 3) -> list[dict]:
-    """The finished rows of a sweep.csv; incomplete or malformed lines are skipped."""
+def read_csv_rows(path: str, joints: int = 3) -> list[dict]:
+    """The rows of an exported sweep.csv (for reading results; the store never reads it back)."""
     cols = columns(joints)
-    if not os.path.exists(path):
-        return []
-    _repair_tail(path)
     rows = []
     with open(path, newline="") as fh:
         reader = csv.reader(fh)
@@ -55,70 +232,15 @@ def read_rows(path: str, joints: int = 3) -> list[dict]:
         if header != list(cols):
             raise ConfigError(f"{path} is not a sweep.csv of this version and robot (unexpected header)")
         for fields in reader:
-            if len(fields) != len(cols):
-                continue
             r = dict(zip(cols, fields))
-            if r["status"] not in _STATUSES:
-                continue
             row: dict[str, Any] = {}
-            try:
-                for c in cols:
-                    v = r[c]
-                    if c in ("status", "error"):
-                        row[c] = v
-                    elif c == "newton_iterations":
-                        row[c] = int(v) if v else 0
-                    else:
-                        row[c] = float(v) if v != "" else math.nan
-            except ValueError:
-                continue
+            for c in cols:
+                v = r.get(c, "")
+                if c in ("status", "error"):
+                    row[c] = v
+                elif c == "newton_iterations":
+                    row[c] = int(v) if v else 0
+                else:
+                    row[c] = float(v) if v != "" else math.nan
             rows.append(row)
     return rows
-
-
-class SweepStore:
-    """sweep.csv + sweep.json in an output directory; appends finished chunks."""
-
-    def __init__(self, out_dir: str, meta: dict, joints: int = 3):
-        self.dir = out_dir
-        self.columns = columns(joints)
-        os.makedirs(out_dir, exist_ok=True)
-        self.csv = os.path.join(out_dir, "sweep.csv")
-        self.meta_path = os.path.join(out_dir, "sweep.json")
-        fingerprint = {k: meta[k] for k in ("config", "settings", "points")}
-        if os.path.exists(self.meta_path):
-            with open(self.meta_path) as fh:
-                old = json.load(fh)
-            if {k: old.get(k) for k in ("config", "settings", "points")} != json.loads(json.dumps(fingerprint)):
-                raise ConfigError(
-                    f"--out {out_dir} holds a sweep with a different configuration, settings or grid; "
-                    "use a new directory (or delete sweep.json and sweep.csv)"
-                )
-        else:
-            with open(self.meta_path, "w") as fh:
-                json.dump(meta, fh, indent=2)
-                fh.write("\n")
-        self.rows = {(_key(r["k_amp"], r["psi_deg"])): r for r in read_rows(self.csv, joints)}
-        if not os.path.exists(self.csv):
-            with open(self.csv, "w", newline="") as fh:
-                csv.writer(fh).writerow(self.columns)
-
-    def done(self, point) -> bool:
-        return _key(*point) in self.rows
-
-    def append(self, rows: Iterable[dict]) -> None:
-        rows = list(rows)
-        with open(self.csv, "a", newline="") as fh:
-            w = csv.writer(fh)
-            for r in rows:
-                w.writerow([_fmt(r[c]) for c in self.columns])
-            fh.flush()
-            os.fsync(fh.fileno())
-        for r in rows:
-            self.rows[_key(r["k_amp"], r["psi_deg"])] = r
-
-    def finish(self, points) -> list[dict]:
-        """Rewrite sweep.csv in point order (the same file whatever the backend)."""
-        ordered = [self.rows[_key(*p)] for p in points]
-        write_csv(self.csv, self.columns, ([_fmt(r[c]) for c in self.columns] for r in ordered))
-        return ordered

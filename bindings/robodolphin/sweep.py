@@ -10,12 +10,12 @@ point is :func:`optimize` (from :mod:`robodolphin.optimize`).
 from __future__ import annotations
 
 import functools
-import hashlib
 import json
 from typing import Sequence
 
 import numpy as np
 
+from . import _core
 from . import config as _config
 from .backends import BACKENDS
 from .backends import dask as _dask
@@ -25,11 +25,16 @@ from .evaluate import (  # noqa: F401  (the sweep's vocabulary, re-exported)
     objective_value, row_length, settings_from_config,
 )
 from .optimize import optimize  # noqa: F401
+from ._version import __version__
 from .progress import Progress
-from .store import SweepStore, _key, read_rows  # noqa: F401
+from .store import DB_NAME, SweepStore, digest, read_csv_rows  # noqa: F401  (read_csv_rows: re-exported)
 
 MAX_AXIS = 100_000      # values per grid axis
 MAX_POINTS = 1_000_000  # points per sweep (about an hour of steady-only work on 2 cores)
+
+
+def _key(k_amp: float, psi_deg: float) -> tuple[str, str]:
+    return (repr(float(k_amp)), repr(float(psi_deg)))
 
 
 def parse_range(text: str, name: str) -> np.ndarray:
@@ -37,21 +42,20 @@ def parse_range(text: str, name: str) -> np.ndarray:
     parts = text.split(":")
     try:
         if len(parts) == 1:
-            vals = np.array([float(parts[0])])
+            ends, count = [float(parts[0])], 1
         elif len(parts) == 3:
-            start, stop, count = float(parts[0]), float(parts[1]), int(parts[2])
+            ends, count = [float(parts[0]), float(parts[1])], int(parts[2])
             if not 1 <= count <= MAX_AXIS:
                 raise ValueError
-            vals = np.linspace(start, stop, count)
         else:
             raise ValueError
     except ValueError:
         raise _config.ConfigError(
             f"{name} must be START:STOP:COUNT (inclusive, 1 <= COUNT <= {MAX_AXIS}) or one value, got {text!r}"
         ) from None
-    if not np.all(np.isfinite(vals)):
+    if not all(np.isfinite(ends)):
         raise _config.ConfigError(f"{name} must be finite, got {text!r}")
-    return vals
+    return np.linspace(ends[0], ends[-1], count)
 
 
 def grid_points(k_amp: Sequence[float], psi_deg: Sequence[float]) -> list[tuple[float, float]]:
@@ -64,6 +68,28 @@ def grid_points(k_amp: Sequence[float], psi_deg: Sequence[float]) -> list[tuple[
     if any(v < 0 for v in k):
         raise _config.ConfigError(f"k_amp values must be >= 0, got min {min(k)}")
     return [(a, b) for a in k for b in p]
+
+
+def _code_version(robot) -> str:
+    return f"robodolphin {__version__}; model {robot.model.definition_hash}"
+
+
+def point_hashes(base_hash: str, points: Sequence[tuple[float, float]], chunks, settings: SweepSettings,
+                 code: str) -> list[str]:
+    """The hash of everything that defines each point's numbers.
+
+    The base (configuration without the varied keys, and the settings), the
+    point's own values, the code version, and in steady-only sweeps the points
+    of its warm-start chain before it (each steady solve starts from the
+    previous one's cycle, so they are part of what defines it).
+    """
+    out = []
+    for first, chunk in chunks:
+        ids = chain_ids(chunk, first) if not settings.from_rest else [None] * len(chunk)
+        for j, p in enumerate(chunk):
+            before = [list(q) for q, cid in zip(chunk[:j], ids[:j]) if cid is not None and cid == ids[j]]
+            out.append(digest({"base": base_hash, "point": list(p), "chain": before, "code": code}))
+    return out
 
 
 def run_sweep(
@@ -80,50 +106,83 @@ def run_sweep(
     label: str = "sweep",
     stats: dict | None = None,
 ) -> list[dict]:
-    """Rows for every point, in point order.  With out_dir: resumable on disk.
+    """Rows for every point, in point order.  With out_dir: stored as they finish, resumable.
 
     stats, if given, receives ``computed`` (points computed by this call) and
-    ``resumed`` (points found finished in out_dir).
+    ``resumed`` (points found finished in the store).  On an interruption
+    (KeyboardInterrupt) or a store error, every finished point is already in
+    the store and the exports hold them; stats then also has ``finished``.
     """
     if jobs < 1:
         raise _config.ConfigError(f"--jobs must be >= 1, got {jobs}")
     if backend not in BACKENDS:
         raise _config.ConfigError(f"--backend must be threads or dask, got {backend!r}")
+    points = [(float(k), float(p)) for k, p in points]
     robot = _config.robot(cfg)
     base = _config.core_gait(_config.base_gait(cfg))
-    store = None
-    if out_dir is not None:
-        grid = hashlib.sha256(repr([(float(k), float(p)) for k, p in points]).encode()).hexdigest()
-        meta = {"config": cfg, "settings": settings.as_dict(), "points": grid, **(meta_extra or {})}
-        store = SweepStore(out_dir, json.loads(json.dumps(meta)), robot.links - 1)
     # Chunks are fixed on the whole grid (not on what is left), so a resumed
     # sweep recomputes whole chunks with the same warm-start chains.
     size = settings.chunk or row_length(points)
     chunks = [(i, list(points[i : i + size])) for i in range(0, len(points), size)]
-    todo = [(i, c) for i, c in chunks if store is None or not all(store.done(p) for p in c)]
+    index = {_key(*p): i for i, p in enumerate(points)}
+    results: list[dict | None] = [None] * len(points)
+    store = hashes = None
+    code = _code_version(robot)
+    if out_dir is not None:
+        base_cfg = json.loads(json.dumps(cfg))
+        base_cfg["gait"].pop("k_amp", None)
+        base_cfg["gait"].pop("psi_deg", None)
+        base_doc = {"config": base_cfg, "settings": settings.as_dict(), "varied": ["gait.k_amp", "gait.psi_deg"]}
+        store = SweepStore(out_dir, base_doc, robot.links - 1)
+        hashes = point_hashes(store.base_hash, points, chunks, settings, code)
+        stored = store.done(hashes)
+        for i, h in enumerate(hashes):
+            if h in stored:
+                results[i] = stored[h]
+    if settings.from_rest:
+        # Independent points: compute exactly the missing ones.
+        todo = [(i, [p for j, p in enumerate(c) if results[i + j] is None]) for i, c in chunks]
+        todo = [(i, c) for i, c in todo if c]
+    else:
+        # Warm-start chains: a chunk with a missing point is recomputed whole, so
+        # every point keeps the chain that defines it.
+        todo = [(i, c) for i, c in chunks if any(results[i + j] is None for j in range(len(c)))]
     n_todo = sum(len(c) for _, c in todo)
     if stats is not None:
         stats.update(computed=n_todo, resumed=len(points) - n_todo)
-    results: dict[tuple[str, str], dict] = {}
     bar = Progress(len(points), label, progress, already=len(points) - n_todo)
 
     def finished(rows):
-        if store is not None:
-            store.append(rows)
         for r in rows:
-            results[_key(r["k_amp"], r["psi_deg"])] = r
+            i = index[_key(r["k_amp"], r["psi_deg"])]
+            if store is not None and results[i] is None:
+                store.add(hashes[i], points[i], r, code)
+            results[i] = r
         bar.update(len(rows))
 
-    if backend == "threads":
-        def evaluate_batch(batch, threads):
-            pts = [p for _, c in batch for p in c]
-            ids = [cid for i, c in batch for cid in chain_ids(c, i)]
-            return evaluate_points(robot, base, pts, settings, threads=threads, chains=ids)
+    try:
+        if backend == "threads":
+            flag = _core.StopFlag()
 
-        _threads.run_chunks(todo, evaluate_batch, finished, jobs=jobs)
-    else:
-        evaluate = functools.partial(compute_chunk, json.dumps(cfg, sort_keys=True), settings.as_dict())
-        _dask.run_chunks(todo, evaluate, finished, scheduler=scheduler, workers=jobs)
-    if store is not None:
-        return store.finish(points)
-    return [results[_key(*p)] for p in points]
+            def evaluate_batch(batch, threads, on_row):
+                pts = [p for _, c in batch for p in c]
+                ids = [cid for i, c in batch for cid in chain_ids(c, i)]
+                evaluate_points(robot, base, pts, settings, threads=threads, chains=ids, on_row=on_row, stop=flag)
+
+            _threads.run_chunks(todo, evaluate_batch, finished, jobs=jobs, stop=flag.set)
+        else:
+            evaluate = functools.partial(compute_chunk, json.dumps(cfg, sort_keys=True), settings.as_dict())
+            _dask.run_chunks(todo, evaluate, finished, scheduler=scheduler, workers=jobs)
+    finally:
+        if stats is not None:
+            stats["finished"] = sum(r is not None for r in results)
+        if store is not None:
+            try:
+                grid = digest([list(p) for p in points])
+                meta = {"config": cfg, "settings": settings.as_dict(), "points": grid, "store": DB_NAME,
+                        "finished": sum(r is not None for r in results), "total": len(points),
+                        **(meta_extra or {})}
+                store.export(results, meta)
+            finally:
+                store.close()
+    return results  # every entry is a row: an interruption raised above

@@ -218,7 +218,9 @@ SteadyResult steady_state(const Robot& robot, const FourierGait& gait, const Ste
 }
 
 std::vector<SweepRecord> sweep(const Robot& robot, const FourierGait& base, const std::vector<SweepPoint>& points,
-                               const SweepOptions& opt, const std::function<void(int)>& progress) {
+                               const SweepOptions& opt,
+                               const std::function<void(std::size_t, const SweepRecord&)>& finished,
+                               const std::atomic<bool>* stop) {
   for (const SweepPoint& p : points)
     if (!std::isfinite(p.k_amp) || p.k_amp < 0 || !std::isfinite(p.psi))
       throw std::invalid_argument("sweep points need finite k_amp >= 0 and finite psi");
@@ -243,7 +245,7 @@ std::vector<SweepRecord> sweep(const Robot& robot, const FourierGait& base, cons
     }
   }
   std::atomic<std::size_t> next{0};
-  std::atomic<int> done{0};
+  auto stopped = [stop]() { return stop != nullptr && stop->load(std::memory_order_relaxed); };
   auto work = [&]() {
     for (;;) {
       const std::size_t u = next.fetch_add(1);
@@ -255,6 +257,10 @@ std::vector<SweepRecord> sweep(const Robot& robot, const FourierGait& base, cons
         rec.k_amp = points[i].k_amp;
         rec.psi = points[i].psi;
         rec.mean_speed_from_rest = std::numeric_limits<double>::quiet_NaN();
+        if (stopped()) {
+          rec.error = "interrupted";
+          continue;
+        }
         try {
           const FourierGait g = base.with_fluke(rec.k_amp, rec.psi);
           rec.fluke_amplitude = fluke_amplitude(g);
@@ -290,8 +296,7 @@ std::vector<SweepRecord> sweep(const Robot& robot, const FourierGait& base, cons
           chain_J.clear();
         }
         rec.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-        const int d = ++done;
-        if (progress) progress(d);
+        if (finished) finished(i, rec);
       }
     }
   };

@@ -11,10 +11,14 @@ computations live in the package's modules (:mod:`robodolphin.study`,
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+import traceback
 import warnings
 from typing import Sequence
 
+from ..sim import SimulationError
+from ..store import StoreError
 from . import model, run, studies
 from .common import EXIT_USAGE
 
@@ -26,6 +30,8 @@ def build_parser() -> argparse.ArgumentParser:
         "the fluke's amplitude and phase, reproduce the paper's study. Each command takes --config F and "
         "--set section.key=value; bad values exit with code 2.",
     )
+    parser.add_argument("--debug", action="store_true",
+                        help=f"show the traceback of an error (anywhere on the line; or set {DEBUG_ENV}=1)")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     run.add_parsers(sub)
     studies.add_parsers(sub)
@@ -33,27 +39,62 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+DEBUG_ENV = "ROBODOLPHIN_DEBUG"
+
+
+def _fail(command: str, kind: str, err: BaseException, debug: bool) -> None:
+    if debug:
+        traceback.print_exception(err)
+    text = " ".join(str(err).split()) or type(err).__name__
+    print(f"robodolphin {command}: {kind}: {text}", file=sys.stderr)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
+    """Run a command; every expected failure is one line on stderr (tracebacks with --debug).
+
+    Exit codes: 0 success, 2 bad input (usage, configuration, paths, an unreachable
+    scheduler, a model that cannot be built), 1 a failed computation or a file that
+    cannot be written (the message names it and what was kept), 130 interrupted.
+    """
     argv = list(sys.argv[1:] if argv is None else argv)
+    debug = "--debug" in argv or os.environ.get(DEBUG_ENV, "") not in ("", "0")
+    argv = [a for a in argv if a != "--debug"]
+    parser = build_parser()
     try:
         args = parser.parse_args(argv)
     except SystemExit as e:
         return int(e.code) if isinstance(e.code, int) else EXIT_USAGE
+    command = args.command
     if hasattr(args, "jobs") and args.jobs is not None and not 1 <= args.jobs <= 256:
-        print(f"robodolphin {args.command}: error: --jobs must be in [1, 256], got {args.jobs}", file=sys.stderr)
+        print(f"robodolphin {command}: error: --jobs must be in [1, 256], got {args.jobs}", file=sys.stderr)
         return EXIT_USAGE
     try:
         return args.func(args, argv)
-    except ValueError as e:  # ConfigError and every validation error name the key
-        print(f"robodolphin {args.command}: error: {e}", file=sys.stderr)
-        return EXIT_USAGE
-    except RuntimeError as e:  # SimulationError: the time reached is in the message
-        print(f"robodolphin {args.command}: simulation failed: {e}", file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        print(f"\nrobodolphin {args.command}: interrupted; finished results are kept in --out", file=sys.stderr)
+    except KeyboardInterrupt as e:
+        if debug:
+            traceback.print_exception(e)
+        print(f"\nrobodolphin {command}: {e or 'interrupted'}", file=sys.stderr)
         return 130
+    except ValueError as e:  # ConfigError and every validation error name the key
+        _fail(command, "error", e, debug)
+        return EXIT_USAGE
+    except SimulationError as e:  # the time reached is in the message
+        _fail(command, "simulation failed", e, debug)
+        return 1
+    except StoreError as e:
+        _fail(command, "error", e, debug)
+        return 1
+    except RuntimeError as e:  # e.g. nothing to refine: every grid point failed
+        _fail(command, "error", e, debug)
+        return 1
+    except OSError as e:
+        where = f" {e.filename}" if e.filename else ""
+        _fail(command, "error", OSError(f"cannot write or read{where}: {e.strerror or e}"), debug)
+        return 1
+    except Exception as e:  # noqa: BLE001 - a bug: still one line, the traceback on --debug
+        _fail(command, "internal error", RuntimeError(f"{type(e).__name__}: {e} (rerun with --debug for the "
+                                                       "traceback)"), debug)
+        return 1
 
 
 # --- names that moved out of the command line (kept for one release) -----------------

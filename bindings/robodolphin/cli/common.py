@@ -46,11 +46,38 @@ def load(args) -> dict:
     return _config.load_config(args.config, args.set)
 
 
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C, with what was kept: ``str()`` is the sentence the command line prints."""
+
+
+def prepare_dir(path: str, option: str = "--out") -> str:
+    """Create ``path`` (and its parents) and check that files can be written there.
+
+    Called before any computation, so a bad --out costs nothing; ConfigError
+    (exit code 2) names the option, the path and what is wrong.
+    """
+    p = os.fspath(path)
+    if os.path.exists(p) and not os.path.isdir(p):
+        raise _config.ConfigError(f"{option} {p}: exists and is not a directory")
+    try:
+        os.makedirs(p, exist_ok=True)
+    except (FileExistsError, NotADirectoryError):
+        raise _config.ConfigError(f"{option} {p}: a parent of it is a file, not a directory") from None
+    except OSError as e:
+        raise _config.ConfigError(f"{option} {p}: cannot create the directory: {e.strerror}") from None
+    probe = os.path.join(p, f".robodolphin-write-test-{os.getpid()}")
+    try:
+        with open(probe, "w") as fh:
+            fh.write("ok\n")
+        os.unlink(probe)
+    except OSError as e:
+        raise _config.ConfigError(f"{option} {p}: cannot write files there: {e.strerror}") from None
+    return p
+
+
 def out_dir(args, default: str | None = None) -> str | None:
     out = args.out or default
-    if out is not None:
-        os.makedirs(out, exist_ok=True)
-    return out
+    return None if out is None else prepare_dir(out)
 
 
 def emit(args, summary: dict, lines: Sequence[str]) -> None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from .. import config as _config
+from .common import prepare_dir
 
 
 def cmd_derive(args, argv) -> int:
@@ -12,6 +13,10 @@ def cmd_derive(args, argv) -> int:
 
     if args.config or args.set:
         raise _config.ConfigError("derive takes no --config/--set: the derivation is symbolic")
+    if not derive_cli.MIN_LINKS <= args.links <= derive_cli.MAX_LINKS:
+        raise _config.ConfigError(f"--links must be in [{derive_cli.MIN_LINKS}, {derive_cli.MAX_LINKS}], "
+                                  f"got {args.links}")
+    prepare_dir(args.out)
     return derive_cli.run(args)
 
 

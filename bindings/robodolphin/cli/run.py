@@ -11,17 +11,20 @@ from .. import study
 from ..gait.export import gait_summary, write_joint_table
 from ..provenance import provenance
 from ..writers import write_json
-from .common import add_common, emit, k_psi, load, out_dir
+from .common import Interrupted, add_common, emit, k_psi, load, out_dir
 
 
 def cmd_simulate(args, argv) -> int:
     cfg = load(args)
     if args.periods is not None and not (0 < args.periods <= 1e5):
-        raise _config.ConfigError(f"--periods must be in (0, 1e5], got {args.periods}")
+        raise _config.ConfigError(f"--periods must be in (0, 1e5], got {args.periods:g}")
     k, p = k_psi(args, cfg)
-    pt = study.study_point(cfg, k, p, periods=args.periods)
-    s = pt["summary"]
     out = out_dir(args)
+    try:
+        pt = study.study_point(cfg, k, p, periods=args.periods)
+    except KeyboardInterrupt:
+        raise Interrupted("interrupted; nothing was written" + (f" to {out}" if out else "")) from None
+    s = pt["summary"]
     if out:
         files = pt["result"].save(out)
         links = pt["robot"].links
@@ -50,12 +53,12 @@ def cmd_gait(args, argv) -> int:
     cfg = load(args)
     k, p = k_psi(args, cfg)
     cfg["gait"]["k_amp"], cfg["gait"]["psi_deg"] = k, p
+    out = out_dir(args)
     t0 = time.perf_counter()
     base = _config.base_gait(cfg)
     fit_time = time.perf_counter() - t0
     cmd = _config.gait(cfg, k, p)
     modified = k != 1.0 or p != 0.0
-    out = out_dir(args)
     table = write_joint_table(cmd, os.path.join(out, "joint_table.csv"), samples=cfg["gait"]["samples"])
     png = figures.save(figures.joint_angles(base, modified=cmd if modified else None),
                        os.path.join(out, "joint_angles.png"))

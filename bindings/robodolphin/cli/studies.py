@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import os
+import sys
 import time
 
 import numpy as np
@@ -15,19 +16,36 @@ from .. import study
 from .. import sweep as _sweep
 from ..provenance import provenance
 from ..writers import write_csv, write_json
-from .common import add_common, add_ranges, emit, load, out_dir
+from .common import Interrupted, add_common, add_ranges, emit, load, out_dir
 
 
 def _sweep_rows(args, cfg, argv, k_vals, p_vals, out, label="sweep", stats=None):
     settings = _sweep.settings_from_config(cfg, args.objective, both=not args.only_objective, chunk=args.chunk)
     pts = _sweep.grid_points(k_vals, p_vals)
     meta = {"provenance": provenance(cfg, argv), "k_amp": list(k_vals), "psi_deg": list(p_vals)}
-    rows = _sweep.run_sweep(
-        cfg, pts, settings, jobs=args.jobs, out_dir=out,
-        progress=not args.no_progress, backend=args.backend, scheduler=args.scheduler,
-        meta_extra=meta, label=label, stats=stats,
-    )
+    stats = {} if stats is None else stats
+    try:
+        rows = _sweep.run_sweep(
+            cfg, pts, settings, jobs=args.jobs, out_dir=out,
+            progress=not args.no_progress, backend=args.backend, scheduler=args.scheduler,
+            meta_extra=meta, label=label, stats=stats,
+        )
+    except KeyboardInterrupt:
+        done = stats.get("finished", 0)
+        where = (f"{done} of {len(pts)} points are kept in {os.path.join(out, _sweep.DB_NAME)} "
+                 "(exported to sweep.csv); rerun the same command to resume") if out else \
+            "nothing was kept (no --out)"
+        raise Interrupted(f"interrupted: {where}") from None
     return rows, settings
+
+
+def _save_map(rows, objective, path, *args) -> str | None:
+    """The speed map, or a one-line notice on stderr when no point has a finite speed."""
+    key = "steady_speed" if objective == "steady" else "mean_speed_from_rest"
+    if not any(math.isfinite(r[key]) for r in rows):
+        print(f"notice: no point has a finite {objective} speed; {os.path.basename(path)} not drawn", file=sys.stderr)
+        return None
+    return figures.save(figures.speed_map(rows, objective, *args), path)
 
 
 def _best(rows, objective):
@@ -47,7 +65,7 @@ def cmd_sweep(args, argv) -> int:
     best = _best(rows, args.objective)
     failed = sum(r["status"] in ("failed", "error") for r in rows)
     if out:
-        figures.save(figures.speed_map(rows, args.objective), os.path.join(out, "speed_map.png"))
+        _save_map(rows, args.objective, os.path.join(out, "speed_map.png"))
     s = {
         "points": len(rows), "failed": failed, "objective": args.objective, "wall_time_s": wall,
         "computed": stats.get("computed"), "resumed": stats.get("resumed"), "backend": args.backend,
@@ -58,6 +76,8 @@ def cmd_sweep(args, argv) -> int:
         },
         "csv": os.path.join(out, "sweep.csv") if out else None,
     }
+    if out:
+        s["summary_json"] = write_json(os.path.join(out, "summary.json"), s)
     lines = [f"sweep: {len(rows)} points ({failed} failed) in {wall:.1f} s"]
     if best is not None:
         lines.append(f"  best {args.objective}: k_amp={best['k_amp']:g} psi={best['psi_deg']:g} deg "

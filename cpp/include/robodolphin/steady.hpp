@@ -2,6 +2,7 @@
 // the fluke modification (k_amp, psi) over many points on threads.
 #pragma once
 
+#include <atomic>
 #include <functional>
 #include <limits>
 #include <string>
@@ -77,10 +78,14 @@ struct SweepRecord {
 };
 
 // Every point independent of the others (deterministic for any thread count).
-// progress(done) is called from worker threads after each finished point.
+// finished(i) is called from the worker thread that computed point i, right
+// after its record is complete (the caller may read out[i] there, e.g. to store
+// it).  When *stop becomes true the threads take no new points and return; the
+// points not started are marked with the error "interrupted".
 std::vector<SweepRecord> sweep(const Robot& robot, const FourierGait& base_gait,
                                const std::vector<SweepPoint>& points, const SweepOptions& options,
-                               const std::function<void(int)>& progress = {});
+                               const std::function<void(std::size_t, const SweepRecord&)>& finished = {},
+                               const std::atomic<bool>* stop = nullptr);
 
 // Half peak-to-peak of the last joint's profile, on a fine grid.
 double fluke_amplitude(const FourierGait& gait, int grid = 2000);

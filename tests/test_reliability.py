@@ -1,0 +1,272 @@
+"""Reliability: every expected failure is one line and an exit code, Ctrl-C interrupts and keeps
+what finished, concurrent sweeps into one directory, degenerate results, API argument checks.
+
+CLI cases run through the installed console script (exit code, a message naming the file, key or
+option, and no "Traceback" on stderr); API cases through Python.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import robodolphin as rd
+from helpers import EXE, FAST, run_cli, stored_points
+
+SWEEP = ["sweep", *FAST, "--no-progress"]
+
+
+def assert_one_line_error(p, code: int, *needles: str):
+    assert p.returncode == code, (p.returncode, p.stdout[-2000:], p.stderr[-2000:])
+    assert "Traceback" not in p.stderr, p.stderr
+    lines = [ln for ln in p.stderr.splitlines() if ln.strip() and not ln.startswith("notice:")]
+    assert len(lines) == 1, p.stderr
+    for n in needles:
+        assert n in p.stderr, (n, p.stderr)
+
+
+# --------------------------------------------------------------------------
+# output directories are checked before any computation
+# --------------------------------------------------------------------------
+def _bad_outs(tmp_path: Path) -> dict[str, Path]:
+    a_file = tmp_path / "a_file"
+    a_file.write_text("x")
+    return {"a file": a_file, "under a file": a_file / "sub", "unwritable": Path("/proc/robodolphin-out")}
+
+
+COMMANDS = {
+    "simulate": ["simulate", *FAST],
+    "sweep": [*SWEEP, "--k-amp", "1", "--psi-deg", "0"],
+    "gait": ["gait"],
+    "derive": ["derive", "--links", "2"],
+}
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+@pytest.mark.parametrize("kind", ["a file", "under a file", "unwritable"])
+def test_a_bad_out_is_refused_before_computing(tmp_path, command, kind):
+    out = _bad_outs(tmp_path)[kind]
+    t0 = time.monotonic()
+    p = run_cli([*COMMANDS[command], "--out", out])
+    assert_one_line_error(p, 2, "--out", str(out))
+    assert time.monotonic() - t0 < 20  # (no sweep, no derivation ran: well under their cost)
+
+
+# --------------------------------------------------------------------------
+# configuration files and values
+# --------------------------------------------------------------------------
+def test_a_binary_config_file_is_not_a_toml_file(tmp_path):
+    path = tmp_path / "robot.toml"
+    path.write_bytes(bytes(range(256)) * 4)
+    p = run_cli(["simulate", *FAST, "--config", path])
+    assert_one_line_error(p, 2, str(path), "not a TOML file")
+    with pytest.raises(rd.ConfigError, match="not a TOML file"):
+        rd.load_config(path)
+
+
+def test_a_range_with_inf_is_refused_without_a_numpy_warning():
+    p = run_cli([*SWEEP, "--k-amp", "0.5:inf:3", "--psi-deg", "0", "--out", "/tmp/never-written"])
+    assert_one_line_error(p, 2, "--k-amp")
+    assert "Warning" not in p.stderr
+
+
+def test_values_are_printed_with_their_digits():
+    with pytest.raises(ValueError, match=r"rtol must be in \(0, 1\), got -1e-08"):
+        rd.simulate(rtol=-1e-8, periods=1)
+
+
+@pytest.mark.parametrize("call,match", [
+    (lambda: rd.load_config(12345), "path.*int 12345"),
+    (lambda: rd.load_config(overrides="hydro.d=0.02"), "list of 'section.key=value'"),
+    (lambda: rd.simulate({}), "missing the section"),
+    (lambda: rd.simulate("configs/paper.toml"), "load a file with rd.load_config"),
+    (lambda: rd.simulate(_without("hydro")), "missing the section.*hydro"),
+    (lambda: rd.simulate(_with_key("robot", "colour", "blue")), "robot.colour"),
+    (lambda: rd.simulate(_without_key("sim", "rtol")), "sim.rtol"),
+    (lambda: rd.simulate(rk4_steps_per_period=10**15, periods=1), r"rk4_steps_per_period must be an integer in"),
+    (lambda: rd.simulate(samples_per_period=0, periods=1), "samples_per_period"),
+    (lambda: rd.simulate(periods=1, sample_times=[]), "sample_times must be a non-empty"),
+    (lambda: rd.simulate(periods=1, sample_times=np.zeros(2_000_001)), "at most 2000000"),
+    (lambda: rd.simulate(periods=1, integrator="euler"), "integrator must be one of"),
+    (lambda: rd.simulate(periods=1, robot="paper"), "robot must be"),
+    (lambda: rd.simulate(periods=1, torques=[1, 2, 3]), "torques must be a pair"),
+])
+def test_the_api_checks_its_arguments(call, match):
+    with pytest.raises(ValueError, match=match):
+        call()
+
+
+def _without(section):
+    cfg = rd.load_config()
+    del cfg[section]
+    return cfg
+
+
+def _with_key(section, key, value):
+    cfg = rd.load_config()
+    cfg[section][key] = value
+    return cfg
+
+
+def _without_key(section, key):
+    cfg = rd.load_config()
+    del cfg[section][key]
+    return cfg
+
+
+def test_huge_sample_times_are_refused_at_once():
+    t0 = time.monotonic()
+    with pytest.raises(ValueError, match="sample_times has 10000000 entries"):
+        rd.simulate(periods=1, sample_times=np.linspace(0, 0.45, 10**7))
+    assert time.monotonic() - t0 < 5
+
+
+# --------------------------------------------------------------------------
+# degenerate results, errors while storing, the debug switch
+# --------------------------------------------------------------------------
+@pytest.mark.parametrize("grid", [["--k-amp", "0.5:1:2", "--psi-deg", "0:30:2"], ["--k-amp", "1", "--psi-deg", "0:30:2"]],
+                         ids=["2-D", "1-D"])
+def test_a_sweep_in_which_every_point_fails_is_a_result(tmp_path, grid):
+    """Without fluid (rho ~ 0) no point has a steady state: the store, CSV and summary are
+    written, the figure is skipped with a notice, exit code 0, failures counted."""
+    out = tmp_path / "fail"
+    p = run_cli([*SWEEP, "--set", "hydro.rho=1e-9", *grid, "--out", out, "--json"])
+    assert p.returncode == 0, p.stderr
+    assert "Traceback" not in p.stderr and "notice:" in p.stderr and "speed_map.png" in p.stderr
+    s = json.loads(p.stdout)
+    assert s["failed"] == s["points"] > 0 and s["best"] is None
+    assert json.loads((out / "summary.json").read_text())["failed"] == s["points"]
+    assert len(stored_points(out)) == s["points"]
+    assert len((out / "sweep.csv").read_text().splitlines()) == 1 + s["points"]
+    assert not (out / "speed_map.png").exists()
+
+
+def test_a_full_disk_is_one_line_naming_the_store(tmp_path, monkeypatch, capsys):
+    """SQLite's 'database or disk is full' during a sweep: exit 1, the database named with what it kept."""
+    import sqlite3
+
+    from robodolphin import cli, store
+
+    real = store.SweepStore.add
+    calls = []
+
+    def add(self, *a, **k):
+        calls.append(1)
+        if len(calls) > 1:
+            def full():
+                raise sqlite3.OperationalError("database or disk is full")
+            return self._write(full)
+        return real(self, *a, **k)
+
+    monkeypatch.setattr(store.SweepStore, "add", add)
+    out = tmp_path / "full"
+    rc = cli.main([*SWEEP, "--k-amp", "1", "--psi-deg", "0:30:3", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert rc == 1 and "Traceback" not in err
+    assert "disk full writing" in err and str(out / "sweep.sqlite") in err and "1 finished points" in err
+
+
+def test_debug_shows_the_traceback(tmp_path):
+    p = run_cli(["simulate", *FAST, "--set", "hydro.nope=1", "--debug"])
+    assert p.returncode == 2 and "Traceback" in p.stderr and "hydro.nope" in p.stderr
+    env = {**os.environ, "ROBODOLPHIN_DEBUG": "1"}
+    p = subprocess.run([EXE, "simulate", *FAST, "--set", "hydro.nope=1"], capture_output=True, text=True, env=env)
+    assert p.returncode == 2 and "Traceback" in p.stderr
+
+
+# --------------------------------------------------------------------------
+# Dask: an unreachable scheduler
+# --------------------------------------------------------------------------
+def _have_dask() -> bool:
+    try:
+        import dask.distributed  # noqa: F401  (probe only)
+    except ImportError:
+        return False
+    return True
+
+
+@pytest.mark.skipif(not _have_dask(), reason="dask[distributed] is not installed")
+def test_an_unreachable_scheduler_is_one_line_after_a_short_timeout(tmp_path):
+    t0 = time.monotonic()
+    p = run_cli([*SWEEP, "--k-amp", "1", "--psi-deg", "0:30:2", "--backend", "dask",
+                 "--scheduler", "tcp://127.0.0.1:1", "--out", tmp_path / "d"])
+    assert_one_line_error(p, 2, "--scheduler tcp://127.0.0.1:1", "10 s")
+    assert time.monotonic() - t0 < 30
+
+
+# --------------------------------------------------------------------------
+# interrupts and concurrent sweeps
+# --------------------------------------------------------------------------
+def _start(args, tmp_path, name):
+    err = open(tmp_path / f"{name}.err", "w")
+    return subprocess.Popen([EXE, *map(str, args)], stdout=subprocess.DEVNULL, stderr=err, start_new_session=True), err
+
+
+def _wait_points(out, n, proc, timeout=120):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and proc.poll() is None:
+        if len(stored_points(out)) >= n:
+            return True
+        time.sleep(0.01)
+    return False
+
+
+@pytest.mark.parametrize("backend", ["threads", "dask"])
+def test_ctrl_c_during_a_sweep_keeps_the_finished_points(tmp_path, backend):
+    if backend == "dask" and not _have_dask():
+        pytest.skip("dask[distributed] is not installed")
+    out = tmp_path / "sw"
+    args = [*SWEEP, "--k-amp", "0.5:1:3", "--psi-deg", "0:60:7", "--jobs", "2", "--backend", backend,
+            "--chunk", "2", "--out", out]
+    proc, err = _start(args, tmp_path, "sweep")
+    try:
+        assert _wait_points(out, 2, proc), "the sweep stored nothing"
+        t0 = time.monotonic()
+        os.killpg(proc.pid, signal.SIGINT)
+        rc = proc.wait(timeout=30)
+        waited = time.monotonic() - t0
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+        err.close()
+    stderr = (tmp_path / "sweep.err").read_text()
+    assert rc == 130, stderr
+    assert "Traceback" not in stderr, stderr
+    assert waited < 10, waited
+    m = re.search(r"(\d+) of 21 points are kept in (\S+)", stderr)
+    assert m, stderr
+    assert m.group(2) == str(out / "sweep.sqlite")
+    assert int(m.group(1)) == len(stored_points(out)) >= 2
+    assert len((out / "sweep.csv").read_text().splitlines()) == 1 + int(m.group(1))
+
+
+def test_two_sweeps_into_one_directory(tmp_path):
+    """The second is refused at once with the holder named; the first ends with every point
+    exactly once; the refused command, rerun, finds everything done with the same values."""
+    out = tmp_path / "shared"
+    args = [*SWEEP, "--k-amp", "0.5:1:3", "--psi-deg", "0:60:5", "--jobs", "1", "--out", out, "--json"]
+    first, err = _start(args, tmp_path, "first")
+    try:
+        assert _wait_points(out, 1, first)
+        second = run_cli(args)
+        assert_one_line_error(second, 2, "another sweep", f"pid {first.pid}", str(out))
+        assert first.wait(timeout=300) == 0
+    finally:
+        if first.poll() is None:
+            os.killpg(first.pid, signal.SIGKILL)
+        err.close()
+    points = stored_points(out)
+    assert len(points) == 15
+    again = run_cli(args)
+    assert again.returncode == 0, again.stderr
+    s = json.loads(again.stdout)
+    assert s["computed"] == 0 and s["resumed"] == 15
+    assert stored_points(out) == points
