@@ -22,7 +22,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 import numpy_reference as nr  # noqa: E402
 
 SECTIONS = ("a_rhs", "b_simulate", "c_sweep_point", "d_full_map", "e_threads", "f_derivation",
-            "g_numpy_reference", "h_mujoco")
+            "g_numpy_reference", "h_mujoco", "j_store")
 
 
 def test_numpy_baseline_matches_core_on_fitted_gait():
@@ -112,5 +112,7 @@ def test_benchmark_quick_smoke(tmp_path):
         assert h["measured"] is False
     else:
         assert h["measured"] is True and math.isfinite(h["python_loop_ms_per_simulated_second"])
+    j = secs["j_store"]
+    assert j["add_s_median"] > 0 and j["adds"] == 200 and j["sweep_with_out_s"] > 0
     md = dated[0].with_suffix(".md").read_text()
     assert "QUICK" in md and "| g |" in md
