@@ -250,6 +250,13 @@ def validate(cfg: dict) -> None:
     if k_amp < 0:
         raise ConfigError(f"gait.k_amp must be >= 0, got {k_amp:g}")
     number("gait.psi_deg", g["psi_deg"])
+    for key in ("amp_factor", "phase_deg"):
+        vals = _numbers(f"gait.{key}", g[key], None)
+        if vals and len(vals) != n - 1:
+            raise ConfigError(f"gait.{key} must be empty or have one entry per prescribed joint "
+                              f"(robot.mass gives {n} links, so {n - 1} joints), got {len(vals)}")
+    if any(a < 0 for a in g["amp_factor"]):
+        raise ConfigError(f"gait.amp_factor entries must be >= 0, got {g['amp_factor']}")
 
 
 def robot(cfg: dict) -> "_core.Robot":
@@ -274,8 +281,8 @@ def robot(cfg: dict) -> "_core.Robot":
         raise ConfigError(msg) from None
 
 
-def base_gait(cfg: dict) -> FourierGait:
-    """The fitted body-wave gait of a configuration, before the fluke modification."""
+def fitted_gait(cfg: dict) -> FourierGait:
+    """The body-wave fit of a configuration: the robot's chain on the dolphin's wave."""
     g = cfg["gait"]
     try:
         lengths = _checks._check_lengths(cfg["robot"]["length"], name="robot.length")
@@ -285,6 +292,27 @@ def base_gait(cfg: dict) -> FourierGait:
     except ValueError as e:
         raise ConfigError(str(e)) from None
     return fit_gait(lengths, wave, samples=samples, harmonics=harmonics)
+
+
+def joint_modification(cfg: dict) -> tuple[list[float], list[float]]:
+    """(a_j, phi_j in rad) of every prescribed joint from gait.amp_factor / gait.phase_deg."""
+    n = len(cfg["robot"]["mass"]) - 1
+    g = cfg["gait"]
+    amps = [float(v) for v in g["amp_factor"]] or [1.0] * n
+    phases = [math.radians(float(v)) for v in g["phase_deg"]] or [0.0] * n
+    return amps, phases
+
+
+def base_gait(cfg: dict) -> FourierGait:
+    """The gait before the fluke modification: the fit, with the per-joint factors and phases applied."""
+    fit = fitted_gait(cfg)
+    amps, phases = joint_modification(cfg)
+    if all(a == 1.0 for a in amps) and all(p == 0.0 for p in phases):
+        return fit
+    try:
+        return fit.with_joints(amps, phases)
+    except ValueError as e:
+        raise ConfigError(f"gait.amp_factor/gait.phase_deg: {e}") from None
 
 
 def core_gait(gait: FourierGait) -> "_core.FourierGait":

@@ -15,21 +15,25 @@ import functools
 import json
 import math
 from dataclasses import dataclass
+from concurrent.futures import ThreadPoolExecutor
 from typing import Callable, Sequence
 
 import numpy as np
 
 from . import _core
 from . import config as _config
+from . import vary
+from .vary import FLUKE_KEYS
 
 OBJECTIVES = ("steady", "from-rest")
 G = 9.81  # m/s^2, in the cost of transport
 
 
-def columns(joints: int = 3) -> tuple[str, ...]:
-    """sweep.csv's columns: one torque-amplitude column per joint (3 for the paper's robot)."""
+def columns(joints: int = 3, keys: Sequence[str] = ()) -> tuple[str, ...]:
+    """sweep.csv's columns: the varied keys other than the fluke's (named by the key), then
+    one torque-amplitude column per joint (3 for the paper's robot)."""
     return (
-        "k_amp", "psi_deg", "fluke_amplitude_deg", "steady_speed", "mean_speed_from_rest",
+        *(k for k in keys if k not in FLUKE_KEYS), "k_amp", "psi_deg", "fluke_amplitude_deg", "steady_speed", "mean_speed_from_rest",
         *(f"tau{k}_amplitude" for k in range(1, joints + 1)), "mean_power_w", "cost_of_transport",
         "settle_time_s", "mean_u2", "peak_alpha_deg", "status", "newton_iterations", "wall_time_s", "error",
     )
@@ -78,20 +82,27 @@ def settings_from_config(cfg: dict, objective: str = "steady", both: bool = True
     )
 
 
-def row_length(points: Sequence[tuple[float, float]]) -> int:
-    """Points sharing the first k_amp (a grid row), clamped to [8, 256]."""
+def row_length(points: Sequence[Sequence[float]]) -> int:
+    """Points of a grid row (equal in every key but the last), clamped to [8, 256]."""
     n = 1
-    while n < len(points) and points[n][0] == points[0][0]:
+    while n < len(points) and tuple(points[n][:-1]) == tuple(points[0][:-1]):
         n += 1
     return min(256, max(8, n))
 
 
-def chain_ids(points: Sequence[tuple[float, float]], first_index: int) -> list[int]:
-    """Warm-start chains of one chunk: each run of equal k_amp, named by the
-    grid index of its first point."""
+def chain_ids(points: Sequence[Sequence[float]], first_index: int,
+              keys: Sequence[str] = FLUKE_KEYS) -> list[int]:
+    """Warm-start chains of one chunk, each named by the grid index of its first point.
+
+    A chain is a run of points equal in every key but the last, which must be a
+    fluke key (points along it share robot and gait, so each steady solve can
+    start from the previous one's cycle); otherwise every point is alone (-1).
+    """
+    if not keys or keys[-1] not in FLUKE_KEYS:
+        return [-1] * len(points)
     ids, start = [], first_index
     for j, p in enumerate(points):
-        if j > 0 and p[0] != points[j - 1][0]:
+        if j > 0 and tuple(p[:-1]) != tuple(points[j - 1][:-1]):
             start = first_index + j
         ids.append(start)
     return ids
@@ -175,21 +186,114 @@ def objective_value(row: dict, objective: str) -> float:
     return v if v is not None and math.isfinite(v) else -math.inf
 
 
-@functools.lru_cache(maxsize=8)
+@functools.lru_cache(maxsize=64)
+def _fit(fit_json: str):
+    return _config.fitted_gait(json.loads(fit_json))
+
+
+@functools.lru_cache(maxsize=64)
 def _built(cfg_json: str):
+    """The robot and C++ base gait of a configuration (built once per process)."""
     cfg = json.loads(cfg_json)
-    return _config.robot(cfg), _config.core_gait(_config.base_gait(cfg))
+    _config.validate(cfg)
+    # The fit depends on the lengths, the wave and the fit settings only.
+    fit_part = {"robot": {"length": cfg["robot"]["length"]}, "wave": cfg["wave"],
+                "gait": {k: cfg["gait"][k] for k in ("samples", "harmonics")}}
+    fit = _fit(json.dumps(fit_part, sort_keys=True))
+    amps, phases = _config.joint_modification(cfg)
+    base = fit if all(a == 1.0 for a in amps) and all(p == 0.0 for p in phases) else fit.with_joints(amps, phases)
+    return _config.robot(cfg), _config.core_gait(base)
 
 
-def compute_chunk(cfg_json: str, settings: dict, first_index: int,
+def built(cfg: dict):
+    """(robot, C++ base gait) of a configuration, cached by its content."""
+    return _built(json.dumps(cfg, sort_keys=True))
+
+
+def groups(cfg: dict, keys: Sequence[str], points: Sequence[Sequence[float]]) -> dict[tuple, list[int]]:
+    """Point indices by their non-fluke values (points of one group share robot and gait)."""
+    out: dict[tuple, list[int]] = {}
+    for i, p in enumerate(points):
+        out.setdefault(vary.group_of(keys, p), []).append(i)
+    return out
+
+
+def group_config(cfg: dict, keys: Sequence[str], group: tuple) -> dict:
+    other = [k for k in keys if k not in FLUKE_KEYS]
+    return vary.config_of(cfg, other, group)
+
+
+def check_points(cfg: dict, keys: Sequence[str], points: Sequence[Sequence[float]]) -> None:
+    """Build every group's robot and gait before anything is computed: a bad value anywhere is a
+    ConfigError naming its keys and values."""
+    other = [k for k in keys if k not in FLUKE_KEYS]
+    for group in groups(cfg, keys, points):
+        try:
+            built(group_config(cfg, keys, group))
+        except ValueError as e:
+            where = ", ".join(f"{k}={v:g}" for k, v in zip(other, group))
+            raise _config.ConfigError(f"--vary {where}: {e}" if where else str(e)) from None
+    for p in points:
+        k, psi = vary.fluke_of(cfg, keys, p)
+        if not math.isfinite(k) or k < 0 or not math.isfinite(psi):
+            raise _config.ConfigError(f"gait.k_amp must be finite and >= 0 and gait.psi_deg finite, got "
+                                      f"k_amp={k:g}, psi_deg={psi:g}")
+
+
+def evaluate_grid_points(
+    cfg: dict, keys: Sequence[str], points: Sequence[Sequence[float]], settings: SweepSettings,
+    threads: int = 1, chains: Sequence[int] | None = None, on_row: Callable[[dict], None] | None = None,
+    stop: "_core.StopFlag | None" = None,
+) -> list[dict]:
+    """Rows of points given as values of ``keys`` (any numeric configuration keys).
+
+    Points are grouped by their non-fluke values; each group is one C++ sweep over its
+    (k_amp, psi) on its own robot and gait.  Several groups run side by side on
+    ``threads`` threads (one each); a single group uses them all.  The numbers do not
+    depend on the thread count.
+    """
+    keys = list(keys)
+    other = [k for k in keys if k not in FLUKE_KEYS]
+    by_group = groups(cfg, keys, points)
+    rows: list[dict | None] = [None] * len(points)
+
+    def run_group(item, n_threads):
+        group, idx = item
+        gcfg = group_config(cfg, keys, group)
+        robot, base = built(gcfg)
+        kp = [vary.fluke_of(gcfg, keys, points[i]) for i in idx]
+        extra = dict(zip(other, group))
+
+        def tagged(row):
+            row.update(extra)
+            return row
+
+        got = evaluate_points(robot, base, kp, settings, threads=n_threads,
+                              chains=None if chains is None else [chains[i] for i in idx],
+                              on_row=None if on_row is None else (lambda r: on_row(tagged(r))), stop=stop)
+        for i, r in zip(idx, got):
+            rows[i] = tagged(r)
+
+    items = list(by_group.items())
+    if len(items) == 1 or threads == 1:
+        for item in items:
+            run_group(item, threads)
+    else:
+        with ThreadPoolExecutor(max_workers=threads) as pool:
+            for f in [pool.submit(run_group, item, 1) for item in items]:
+                f.result()
+    return rows
+
+
+def compute_chunk(cfg_json: str, settings: dict, keys: Sequence[str], first_index: int,
                   chunk: Sequence[Sequence[float]]) -> list[dict]:
     """The rows of one chunk of a sweep, on one thread (what a worker process runs).
 
-    ``cfg_json`` is the configuration as JSON (the cache key of the built robot
-    and gait), ``settings`` a :class:`SweepSettings` as a dict, ``first_index``
-    the grid index of the chunk's first point (it names the warm-start chains).
+    ``cfg_json`` is the configuration as JSON, ``settings`` a :class:`SweepSettings`
+    as a dict, ``keys`` the varied keys, ``first_index`` the grid index of the
+    chunk's first point (it names the warm-start chains).
     """
-    robot, base = _built(cfg_json)
-    points = [(float(k), float(p)) for k, p in chunk]
-    return evaluate_points(robot, base, points, SweepSettings(**settings), threads=1,
-                           chains=chain_ids(points, first_index))
+    cfg = json.loads(cfg_json)
+    points = [tuple(float(v) for v in p) for p in chunk]
+    return evaluate_grid_points(cfg, keys, points, SweepSettings(**settings), threads=1,
+                                chains=chain_ids(points, first_index, keys))

@@ -80,9 +80,9 @@ class SweepStore:
     and the settings): a directory holding points of another base is refused.
     """
 
-    def __init__(self, out_dir: str, base: dict, joints: int = 3):
+    def __init__(self, out_dir: str, base: dict, joints: int = 3, keys: Sequence[str] = ()):
         self.dir = os.fspath(out_dir)
-        self.columns = columns(joints)
+        self.columns = columns(joints, keys)
         self.path = os.path.join(self.dir, DB_NAME)
         self.csv = os.path.join(self.dir, "sweep.csv")
         self.meta_path = os.path.join(self.dir, "sweep.json")
@@ -222,9 +222,9 @@ class SweepStore:
                              f"every finished point is kept in {self.path}") from None
 
 
-def read_csv_rows(path: str, joints: int = 3) -> list[dict]:
+def read_csv_rows(path: str, joints: int = 3, keys: Sequence[str] = ()) -> list[dict]:
     """The rows of an exported sweep.csv (for reading results; the store never reads it back)."""
-    cols = columns(joints)
+    cols = columns(joints, keys)
     rows = []
     with open(path, newline="") as fh:
         reader = csv.reader(fh)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import functools
 import json
+import os
 from typing import Sequence
 
 import numpy as np
@@ -20,42 +21,38 @@ from . import config as _config
 from .backends import BACKENDS
 from .backends import dask as _dask
 from .backends import threads as _threads
+from . import vary
 from .evaluate import (  # noqa: F401  (the sweep's vocabulary, re-exported)
-    COLUMNS, G, OBJECTIVES, SweepSettings, chain_ids, columns, compute_chunk, evaluate_points,
-    objective_value, row_length, settings_from_config,
+    COLUMNS, G, OBJECTIVES, SweepSettings, chain_ids, check_points, columns, compute_chunk, evaluate_grid_points,
+    evaluate_points, objective_value, row_length, settings_from_config,
 )
+from .gridded import to_dataset, write_netcdf
 from .optimize import optimize  # noqa: F401
 from ._version import __version__
 from .progress import Progress
 from .store import DB_NAME, SweepStore, digest, read_csv_rows  # noqa: F401  (read_csv_rows: re-exported)
 
-MAX_AXIS = 100_000      # values per grid axis
-MAX_POINTS = 1_000_000  # points per sweep (about an hour of steady-only work on 2 cores)
+from .vary import FLUKE_KEYS, MAX_AXIS, MAX_POINTS, Axis  # noqa: F401  (the grid's vocabulary, re-exported)
 
 
-def _key(k_amp: float, psi_deg: float) -> tuple[str, str]:
-    return (repr(float(k_amp)), repr(float(psi_deg)))
+def _key(point: Sequence[float]) -> tuple[str, ...]:
+    return tuple(repr(float(v)) for v in point)
 
 
 def parse_range(text: str, name: str) -> np.ndarray:
     """``START:STOP:COUNT`` (inclusive) or a single value."""
-    parts = text.split(":")
-    try:
-        if len(parts) == 1:
-            ends, count = [float(parts[0])], 1
-        elif len(parts) == 3:
-            ends, count = [float(parts[0]), float(parts[1])], int(parts[2])
-            if not 1 <= count <= MAX_AXIS:
-                raise ValueError
-        else:
-            raise ValueError
-    except ValueError:
-        raise _config.ConfigError(
-            f"{name} must be START:STOP:COUNT (inclusive, 1 <= COUNT <= {MAX_AXIS}) or one value, got {text!r}"
-        ) from None
-    if not all(np.isfinite(ends)):
-        raise _config.ConfigError(f"{name} must be finite, got {text!r}")
-    return np.linspace(ends[0], ends[-1], count)
+    return vary.parse_values(text, name)
+
+
+def run_grid(cfg: dict, axes: Sequence[Axis], settings: SweepSettings, **kwargs):
+    """Sweep the Cartesian grid of ``axes`` (see :func:`run_sweep` for the options) and return it as an
+    xarray Dataset (one dimension per key; :mod:`robodolphin.gridded`)."""
+    axes = list(axes)
+    keys = [a.key for a in axes]
+    rows = run_sweep(cfg, vary.grid(axes), settings, keys=keys, grid_axes=axes, **kwargs)
+    robot = _config.robot(cfg)
+    return to_dataset(rows, keys, [a.values for a in axes], robot.links - 1,
+                      {"config": cfg, "settings": settings.as_dict(), "keys": keys})
 
 
 def grid_points(k_amp: Sequence[float], psi_deg: Sequence[float]) -> list[tuple[float, float]]:
@@ -74,8 +71,7 @@ def _code_version(robot) -> str:
     return f"robodolphin {__version__}; model {robot.model.definition_hash}"
 
 
-def point_hashes(base_hash: str, points: Sequence[tuple[float, float]], chunks, settings: SweepSettings,
-                 code: str) -> list[str]:
+def point_hashes(base_hash: str, keys: Sequence[str], chunks, settings: SweepSettings, code: str) -> list[str]:
     """The hash of everything that defines each point's numbers.
 
     The base (configuration without the varied keys, and the settings), the
@@ -85,18 +81,19 @@ def point_hashes(base_hash: str, points: Sequence[tuple[float, float]], chunks, 
     """
     out = []
     for first, chunk in chunks:
-        ids = chain_ids(chunk, first) if not settings.from_rest else [None] * len(chunk)
+        ids = chain_ids(chunk, first, keys) if not settings.from_rest else [-1] * len(chunk)
         for j, p in enumerate(chunk):
-            before = [list(q) for q, cid in zip(chunk[:j], ids[:j]) if cid is not None and cid == ids[j]]
+            before = [list(q) for q, cid in zip(chunk[:j], ids[:j]) if cid >= 0 and cid == ids[j]]
             out.append(digest({"base": base_hash, "point": list(p), "chain": before, "code": code}))
     return out
 
 
 def run_sweep(
     cfg: dict,
-    points: Sequence[tuple[float, float]],
+    points: Sequence[Sequence[float]],
     settings: SweepSettings,
     *,
+    keys: Sequence[str] = FLUKE_KEYS,
     jobs: int = 1,
     out_dir: str | None = None,
     progress: bool = True,
@@ -105,36 +102,44 @@ def run_sweep(
     meta_extra: dict | None = None,
     label: str = "sweep",
     stats: dict | None = None,
+    grid_axes: Sequence[Axis] | None = None,
 ) -> list[dict]:
     """Rows for every point, in point order.  With out_dir: stored as they finish, resumable.
 
-    stats, if given, receives ``computed`` (points computed by this call) and
-    ``resumed`` (points found finished in the store).  On an interruption
-    (KeyboardInterrupt) or a store error, every finished point is already in
-    the store and the exports hold them; stats then also has ``finished``.
+    ``points`` are values of ``keys`` (default the paper's ``(k_amp, psi_deg)``; any
+    numeric configuration keys, see :mod:`robodolphin.vary`).  Every point is
+    checked before anything is computed.  stats, if given, receives ``computed``
+    (points computed by this call) and ``resumed`` (points found finished in the
+    store), and ``finished``.  On an interruption (KeyboardInterrupt) or a store
+    error, every finished point is already in the store and the exports hold them.
+    ``grid_axes``: the axes whose grid the points are; then ``sweep.nc`` is exported too.
     """
     if jobs < 1:
         raise _config.ConfigError(f"--jobs must be >= 1, got {jobs}")
     if backend not in BACKENDS:
         raise _config.ConfigError(f"--backend must be threads or dask, got {backend!r}")
-    points = [(float(k), float(p)) for k, p in points]
+    keys = [str(k) for k in keys]
+    for k in keys:
+        vary.parse_key(k)
+    points = [tuple(float(v) for v in p) for p in points]
+    if any(len(p) != len(keys) for p in points):
+        raise _config.ConfigError(f"every point needs one value per key ({', '.join(keys)})")
+    if len(points) > MAX_POINTS:
+        raise _config.ConfigError(f"{len(points)} points; at most {MAX_POINTS} per sweep")
+    check_points(cfg, keys, points)
     robot = _config.robot(cfg)
-    base = _config.core_gait(_config.base_gait(cfg))
     # Chunks are fixed on the whole grid (not on what is left), so a resumed
     # sweep recomputes whole chunks with the same warm-start chains.
     size = settings.chunk or row_length(points)
     chunks = [(i, list(points[i : i + size])) for i in range(0, len(points), size)]
-    index = {_key(*p): i for i, p in enumerate(points)}
+    index = {_key(p): i for i, p in enumerate(points)}
     results: list[dict | None] = [None] * len(points)
     store = hashes = None
     code = _code_version(robot)
     if out_dir is not None:
-        base_cfg = json.loads(json.dumps(cfg))
-        base_cfg["gait"].pop("k_amp", None)
-        base_cfg["gait"].pop("psi_deg", None)
-        base_doc = {"config": base_cfg, "settings": settings.as_dict(), "varied": ["gait.k_amp", "gait.psi_deg"]}
-        store = SweepStore(out_dir, base_doc, robot.links - 1)
-        hashes = point_hashes(store.base_hash, points, chunks, settings, code)
+        base_doc = {"config": vary.blank(cfg, keys), "settings": settings.as_dict(), "varied": keys}
+        store = SweepStore(out_dir, base_doc, robot.links - 1, keys)
+        hashes = point_hashes(store.base_hash, keys, chunks, settings, code)
         stored = store.done(hashes)
         for i, h in enumerate(hashes):
             if h in stored:
@@ -154,7 +159,7 @@ def run_sweep(
 
     def finished(rows):
         for r in rows:
-            i = index[_key(r["k_amp"], r["psi_deg"])]
+            i = index[_key(r[k] if k not in FLUKE_KEYS else r[k.split(".")[1]] for k in keys)]
             if store is not None and results[i] is None:
                 store.add(hashes[i], points[i], r, code)
             results[i] = r
@@ -166,12 +171,12 @@ def run_sweep(
 
             def evaluate_batch(batch, threads, on_row):
                 pts = [p for _, c in batch for p in c]
-                ids = [cid for i, c in batch for cid in chain_ids(c, i)]
-                evaluate_points(robot, base, pts, settings, threads=threads, chains=ids, on_row=on_row, stop=flag)
+                ids = [cid for i, c in batch for cid in chain_ids(c, i, keys)]
+                evaluate_grid_points(cfg, keys, pts, settings, threads=threads, chains=ids, on_row=on_row, stop=flag)
 
             _threads.run_chunks(todo, evaluate_batch, finished, jobs=jobs, stop=flag.set)
         else:
-            evaluate = functools.partial(compute_chunk, json.dumps(cfg, sort_keys=True), settings.as_dict())
+            evaluate = functools.partial(compute_chunk, json.dumps(cfg, sort_keys=True), settings.as_dict(), keys)
             _dask.run_chunks(todo, evaluate, finished, scheduler=scheduler, workers=jobs)
     finally:
         if stats is not None:
@@ -179,10 +184,15 @@ def run_sweep(
         if store is not None:
             try:
                 grid = digest([list(p) for p in points])
-                meta = {"config": cfg, "settings": settings.as_dict(), "points": grid, "store": DB_NAME,
-                        "finished": sum(r is not None for r in results), "total": len(points),
+                meta = {"config": cfg, "settings": settings.as_dict(), "keys": keys, "points": grid,
+                        "store": DB_NAME, "finished": sum(r is not None for r in results), "total": len(points),
                         **(meta_extra or {})}
                 store.export(results, meta)
+                if grid_axes is not None:
+                    write_netcdf(to_dataset(results, keys, [a.values for a in grid_axes], robot.links - 1,
+                                            {k: meta[k] for k in ("config", "settings", "keys", "provenance")
+                                             if k in meta}),
+                                 os.path.join(out_dir, "sweep.nc"))
             finally:
                 store.close()
     return results  # every entry is a row: an interruption raised above

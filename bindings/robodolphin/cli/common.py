@@ -8,7 +8,10 @@ import math
 import os
 from typing import Sequence
 
+import numpy as np
+
 from .. import config as _config
+from .. import vary
 from ..evaluate import OBJECTIVES
 from ..writers import clean
 
@@ -25,10 +28,15 @@ def add_common(p: argparse.ArgumentParser, out_required: bool = False) -> None:
 
 def add_ranges(p: argparse.ArgumentParser, k_default: str | None, psi_default: str) -> None:
     if k_default is not None:
-        p.add_argument("--k-amp", metavar="START:STOP:COUNT", default=k_default,
-                       help=f"k_amp values, inclusive (default {k_default})")
-    p.add_argument("--psi-deg", metavar="START:STOP:COUNT", default=psi_default,
-                   help=f"psi values in degrees, inclusive (default {psi_default})")
+        p.add_argument("--k-amp", metavar="START:STOP:COUNT", default=None,
+                       help=f"k_amp values, inclusive (default {k_default} unless --vary is given)")
+    p.add_argument("--psi-deg", metavar="START:STOP:COUNT", default=None,
+                   help=f"psi values in degrees, inclusive (default {psi_default} unless --vary is given)")
+    p.set_defaults(k_default=k_default, psi_default=psi_default)
+    p.add_argument("--vary", metavar="KEY=START:STOP:COUNT", action="append", default=[],
+                   help="sweep any numeric configuration key, e.g. hydro.alpha_stall_deg=12:18:7, "
+                        "robot.mass[3]=0.4:0.6:5, wave.f=1.5:2.5:5, gait.amp_factor[0]=0.5:1.5:3 "
+                        "(0-based index into per-link/per-joint lists; repeatable; the first varies slowest)")
     p.add_argument("--objective", choices=OBJECTIVES, default="steady",
                    help="speed to maximize: steady (limit cycle) or from-rest (n-period average)")
     p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="threads (or Dask workers)")
@@ -40,6 +48,25 @@ def add_ranges(p: argparse.ArgumentParser, k_default: str | None, psi_default: s
     p.add_argument("--only-objective", action="store_true",
                    help="compute only the --objective speed (faster; the other column is left empty)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+
+
+def axes(args) -> list:
+    """The grid's axes: every --vary, then --k-amp and --psi-deg (given, or the paper's defaults
+    when there is no --vary)."""
+    out = [vary.parse_vary(text) for text in args.vary]
+    k_text = getattr(args, "k_amp", None)
+    if k_text is None and not args.vary and args.k_default is not None:
+        k_text = args.k_default
+    p_text = args.psi_deg if args.psi_deg is not None or args.vary else args.psi_default
+    if k_text is not None:
+        k = vary.parse_values(k_text, "--k-amp")
+        if np.any(k < 0):
+            raise _config.ConfigError(f"--k-amp values must be >= 0, got min {k.min():g}")
+        out.append(vary.Axis("gait.k_amp", tuple(float(v) for v in k)))
+    if p_text is not None:
+        out.append(vary.Axis("gait.psi_deg", tuple(float(v) for v in vary.parse_values(p_text, "--psi-deg"))))
+    vary.check_axes(out)
+    return out
 
 
 def load(args) -> dict:

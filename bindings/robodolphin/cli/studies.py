@@ -16,19 +16,21 @@ from .. import study
 from .. import sweep as _sweep
 from ..provenance import provenance
 from ..writers import write_csv, write_json
-from .common import Interrupted, add_common, add_ranges, emit, load, out_dir
+from .. import vary
+from .common import Interrupted, add_common, add_ranges, axes, emit, load, out_dir
 
 
-def _sweep_rows(args, cfg, argv, k_vals, p_vals, out, label="sweep", stats=None):
+def _sweep_rows(args, cfg, argv, grid_axes, out, label="sweep", stats=None):
     settings = _sweep.settings_from_config(cfg, args.objective, both=not args.only_objective, chunk=args.chunk)
-    pts = _sweep.grid_points(k_vals, p_vals)
-    meta = {"provenance": provenance(cfg, argv), "k_amp": list(k_vals), "psi_deg": list(p_vals)}
+    keys = [a.key for a in grid_axes]
+    pts = vary.grid(grid_axes)
+    meta = {"provenance": provenance(cfg, argv), "axes": {a.key: list(a.values) for a in grid_axes}}
     stats = {} if stats is None else stats
     try:
         rows = _sweep.run_sweep(
-            cfg, pts, settings, jobs=args.jobs, out_dir=out,
+            cfg, pts, settings, keys=keys, jobs=args.jobs, out_dir=out,
             progress=not args.no_progress, backend=args.backend, scheduler=args.scheduler,
-            meta_extra=meta, label=label, stats=stats,
+            meta_extra=meta, label=label, stats=stats, grid_axes=grid_axes,
         )
     except KeyboardInterrupt:
         done = stats.get("finished", 0)
@@ -37,6 +39,10 @@ def _sweep_rows(args, cfg, argv, k_vals, p_vals, out, label="sweep", stats=None)
             "nothing was kept (no --out)"
         raise Interrupted(f"interrupted: {where}") from None
     return rows, settings
+
+
+def _point(row, grid_axes) -> dict:
+    return {a.key: row[a.key] if a.key not in vary.FLUKE_KEYS else row[a.key.split(".")[1]] for a in grid_axes}
 
 
 def _save_map(rows, objective, path, *args) -> str | None:
@@ -55,43 +61,47 @@ def _best(rows, objective):
 
 def cmd_sweep(args, argv) -> int:
     cfg = load(args)
-    k_vals = _sweep.parse_range(args.k_amp, "--k-amp")
-    p_vals = _sweep.parse_range(args.psi_deg, "--psi-deg")
+    grid_axes = axes(args)
     out = out_dir(args)
     t0 = time.perf_counter()
     stats: dict = {}
-    rows, _ = _sweep_rows(args, cfg, argv, k_vals, p_vals, out, stats=stats)
+    rows, _ = _sweep_rows(args, cfg, argv, grid_axes, out, stats=stats)
     wall = time.perf_counter() - t0
     best = _best(rows, args.objective)
     failed = sum(r["status"] in ("failed", "error") for r in rows)
-    if out:
+    keys = [a.key for a in grid_axes]
+    if out and keys == list(vary.FLUKE_KEYS):
         _save_map(rows, args.objective, os.path.join(out, "speed_map.png"))
     s = {
         "points": len(rows), "failed": failed, "objective": args.objective, "wall_time_s": wall,
         "computed": stats.get("computed"), "resumed": stats.get("resumed"), "backend": args.backend,
+        "keys": keys,
         "best": None if best is None else {
-            "k_amp": best["k_amp"], "psi_deg": best["psi_deg"],
+            **_point(best, grid_axes), "k_amp": best["k_amp"], "psi_deg": best["psi_deg"],
             "speed": _sweep.objective_value(best, args.objective),
             "steady_speed": best["steady_speed"], "mean_speed_from_rest": best["mean_speed_from_rest"],
         },
         "csv": os.path.join(out, "sweep.csv") if out else None,
+        "netcdf": os.path.join(out, "sweep.nc") if out else None,
     }
     if out:
         s["summary_json"] = write_json(os.path.join(out, "summary.json"), s)
     lines = [f"sweep: {len(rows)} points ({failed} failed) in {wall:.1f} s"]
     if best is not None:
-        lines.append(f"  best {args.objective}: k_amp={best['k_amp']:g} psi={best['psi_deg']:g} deg "
-                     f"speed {s['best']['speed']:.5f} m/s")
+        where = " ".join(f"{k}={v:g}" for k, v in _point(best, grid_axes).items())
+        lines.append(f"  best {args.objective}: {where} speed {s['best']['speed']:.5f} m/s")
     emit(args, s, lines)
     return 0
 
 
 def cmd_optimize(args, argv) -> int:
     cfg = load(args)
-    k_vals = _sweep.parse_range(args.k_amp, "--k-amp")
-    p_vals = _sweep.parse_range(args.psi_deg, "--psi-deg")
+    grid_axes = axes(args)
+    if [a.key for a in grid_axes] != list(vary.FLUKE_KEYS):
+        raise _config.ConfigError("optimize refines (k_amp, psi): give --k-amp and --psi-deg ranges, not --vary")
     out = out_dir(args)
-    rows, settings = _sweep_rows(args, cfg, argv, k_vals, p_vals, out)
+    rows, settings = _sweep_rows(args, cfg, argv, grid_axes, out)
+    k_vals, p_vals = grid_axes[0].values, grid_axes[1].values
     opt = _sweep.optimize(cfg, rows, args.objective, study.bounds(k_vals, p_vals), settings)
     s = {k: opt[k] for k in ("objective", "k_amp", "psi_deg", "speed", "grid_best", "evaluations")}
     s["steady_speed"] = opt["row"]["steady_speed"]
@@ -112,7 +122,9 @@ def cmd_ks_study(args, argv) -> int:
     ks_values = (_sweep.parse_range(args.ks, "--ks") if args.ks else np.linspace(1.0, ks_max, 6))
     if np.any(ks_values <= 0):
         raise _config.ConfigError("--ks values must be > 0")
-    p_vals = _sweep.parse_range(args.psi_deg, "--psi-deg")
+    if args.vary:
+        raise _config.ConfigError("ks-study varies k_s, k_amp and psi itself; --vary is not taken here")
+    p_vals = _sweep.parse_range(args.psi_deg or args.psi_default, "--psi-deg")
     if args.k_amp_count < 2:
         raise _config.ConfigError(f"--k-amp-count must be >= 2, got {args.k_amp_count}")
     out = out_dir(args)

@@ -248,20 +248,34 @@ class FourierGait:
 
         ``k_amp >= 0``; ``psi`` (rad) any finite value; other joints untouched.
         """
-        k = _real("k_amp", k_amp)
-        if k < 0:
-            raise ValueError(f"k_amp = {k!r} is invalid: must be >= 0")
-        p = _real("psi", psi)
+        return self.with_joints([1.0] * (self.n_joints - 1) + [k_amp], [0.0] * (self.n_joints - 1) + [psi])
+
+    def with_joints(self, factors: Sequence[float], phases: Sequence[float]) -> "FourierGait":
+        """New gait with ``theta'_j(t) = a_j theta_j(t + phi_j / w)`` for every joint j = 2..N.
+
+        ``factors`` (a_j >= 0) and ``phases`` (phi_j, rad, finite) have one entry per
+        joint; exact on the coefficients (each harmonic k turns by k phi_j).
+        """
+        if len(factors) != self.n_joints or len(phases) != self.n_joints:
+            raise ValueError(f"factors and phases need {self.n_joints} entries (one per joint), "
+                             f"got {len(factors)} and {len(phases)}")
         c = self._coeffs.copy()
-        H = self.harmonics
-        kk = np.arange(1, H + 1) * p
-        cs, sn = np.cos(kk), np.sin(kk)
-        a = c[-1, 1::2].copy()
-        b = c[-1, 2::2].copy()
-        # cos(kwt + k psi) = cos cos(k psi) - sin sin(k psi); sin(...) = sin cos + cos sin
-        c[-1, 1::2] = k * (a * cs + b * sn)
-        c[-1, 2::2] = k * (b * cs - a * sn)
-        c[-1, 0] = k * c[-1, 0]
+        kk = np.arange(1, self.harmonics + 1)
+        for j, (a_j, phi) in enumerate(zip(factors, phases)):
+            name = "k_amp" if j == self.n_joints - 1 else f"factor of joint {j + 2}"
+            k = _real(name, a_j)
+            if k < 0:
+                raise ValueError(f"{name} = {k!r} is invalid: must be >= 0")
+            p = _real("psi" if j == self.n_joints - 1 else f"phase of joint {j + 2}", phi)
+            if k == 1.0 and p == 0.0:
+                continue  # untouched, bit for bit
+            cs, sn = np.cos(kk * p), np.sin(kk * p)
+            a = c[j, 1::2].copy()
+            b = c[j, 2::2].copy()
+            # cos(kwt + k psi) = cos cos(k psi) - sin sin(k psi); sin(...) = sin cos + cos sin
+            c[j, 1::2] = k * (a * cs + b * sn)
+            c[j, 2::2] = k * (b * cs - a * sn)
+            c[j, 0] = k * c[j, 0]
         return FourierGait(self._omega, c)
 
     # serialization --------------------------------------------------------

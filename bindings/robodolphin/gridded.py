@@ -1,0 +1,79 @@
+"""Gridded results: a sweep's rows as an xarray Dataset, and its NetCDF file.
+
+One dimension per varied key (named by the key, e.g. ``hydro.alpha_stall_deg``
+or ``robot.mass[3]``, with the grid's values as its coordinate), one variable
+per output column (``status`` and ``error`` as strings), units in each
+variable's ``units`` attribute, and the configuration, settings and
+provenance as JSON text in the dataset's attributes.  ``sweep.nc`` is written
+with the h5netcdf engine (NetCDF-4/HDF5), atomically.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from typing import Sequence
+
+import numpy as np
+
+from . import vary
+from .evaluate import columns
+from .writers import atomic_open
+
+# Units of the output columns (sweep.csv).
+OUTPUT_UNITS = {
+    "k_amp": "1", "psi_deg": "deg", "fluke_amplitude_deg": "deg", "steady_speed": "m/s",
+    "mean_speed_from_rest": "m/s", "mean_power_w": "W", "cost_of_transport": "1", "settle_time_s": "s",
+    "mean_u2": "m/s", "peak_alpha_deg": "deg", "newton_iterations": "1", "wall_time_s": "s",
+}
+_TEXT = ("status", "error")
+
+
+def _units(col: str) -> str:
+    if col.startswith("tau") and col.endswith("_amplitude"):
+        return "N m"
+    return OUTPUT_UNITS.get(col, "")
+
+
+def to_dataset(rows: Sequence[dict | None], keys: Sequence[str], axes_values: Sequence[Sequence[float]],
+               joints: int, attrs: dict | None = None):
+    """The rows of a full grid (first key slowest, ``None`` for a point not computed) as a Dataset."""
+    import xarray as xr
+
+    keys = list(keys)
+    shape = tuple(len(v) for v in axes_values)
+    if math.prod(shape) != len(rows):
+        raise ValueError(f"{len(rows)} rows do not fill a grid of shape {shape}")
+    coords = {k: (k, np.asarray(v, dtype=float), {"units": vary.unit(k), "key": k})
+              for k, v in zip(keys, axes_values)}
+    data = {}
+    for col in columns(joints, keys):
+        if col in keys:
+            continue
+        if col in ("k_amp", "psi_deg") and f"gait.{col}" in keys:
+            continue
+        if col in _TEXT:
+            arr = np.array([("" if r is None else str(r[col])) for r in rows], dtype=object).reshape(shape)
+        else:
+            arr = np.array([(math.nan if r is None else float(r[col])) for r in rows], dtype=float).reshape(shape)
+        data[col] = (keys, arr, {"units": _units(col)})
+    ds = xr.Dataset(data, coords=coords)
+    for name, value in (attrs or {}).items():
+        ds.attrs[name] = value if isinstance(value, (str, int, float)) else json.dumps(value, allow_nan=True)
+    return ds
+
+
+def write_netcdf(ds, path: str | os.PathLike) -> str:
+    """Write ``ds`` to ``path`` (NetCDF-4 through h5netcdf), atomically."""
+    path = os.fspath(path)
+    with atomic_open(path, "wb") as fh:
+        fh.write(ds.to_netcdf(engine="h5netcdf"))
+    return path
+
+
+def read_netcdf(path: str | os.PathLike):
+    import xarray as xr
+
+    with xr.open_dataset(os.fspath(path), engine="h5netcdf") as ds:
+        return ds.load()

@@ -1,0 +1,206 @@
+"""Varied configuration keys: ``--vary KEY=START:STOP:COUNT`` and the grids they span.
+
+A key is ``section.name`` (``hydro.alpha_stall_deg``, ``wave.f``) or one element
+of a per-link or per-joint list, ``section.name[i]`` with a 0-based index
+(``robot.mass[3]`` is the paper robot's fluke, ``hydro.C_N[2]``,
+``gait.amp_factor[0]`` the first prescribed joint).  Only numeric values can be
+varied.  A grid is the Cartesian product of its axes, the first axis varying
+slowest (so the last axis runs along a grid row).
+
+``gait.k_amp`` and ``gait.psi_deg`` (the paper's fluke modification) are the
+"fluke keys": points that differ only in them share one robot and one fitted
+gait, which is what makes them cheap to sweep together.
+"""
+
+from __future__ import annotations
+
+import copy
+import itertools
+import math
+import re
+from dataclasses import dataclass
+from typing import Any, Sequence
+
+import numpy as np
+
+from . import config as _config
+
+FLUKE_KEYS = ("gait.k_amp", "gait.psi_deg")
+MAX_AXIS = 100_000      # values per axis
+MAX_POINTS = 1_000_000  # points per grid
+
+_KEY = re.compile(r"^([a-z_]+)\.([A-Za-z_][A-Za-z0-9_]*)(?:\[(\d+)\])?$")
+# Lists over the prescribed joints (N-1 entries, or empty for "unmodified").
+JOINT_LISTS = {"gait.amp_factor": 1.0, "gait.phase_deg": 0.0}
+
+# Units of the numeric configuration keys (per-element keys share their list's unit).
+UNITS = {
+    "robot.mass": "kg", "robot.length": "m", "robot.inertia": "kg m^2", "robot.area": "m^2",
+    "robot.mass_centre": "1", "robot.hydro_centre": "1",
+    "hydro.rho": "kg/m^3", "hydro.head_axial_area": "m^2", "hydro.C_D1": "1", "hydro.C_N": "1",
+    "hydro.AR": "1", "hydro.e": "1", "hydro.C_Dx": "1", "hydro.alpha_stall_deg": "deg", "hydro.g": "m/s^2",
+    "hydro.d": "m", "wave.U": "m/s", "wave.hn_over_ht": "1", "wave.b0": "1/m", "wave.gamma": "1",
+    "wave.ht_over_L": "1", "wave.Cn_over_U": "1", "wave.f": "Hz", "wave.L": "m",
+    "gait.k_amp": "1", "gait.psi_deg": "deg", "gait.amp_factor": "1", "gait.phase_deg": "deg",
+    "sim.periods": "1", "sim.rtol": "1", "sim.atol": "1",
+}
+
+
+def parse_key(key: str) -> tuple[str, str, int | None]:
+    """(section, name, index or None); ConfigError for a malformed or unknown key."""
+    m = _KEY.match(key.strip())
+    if not m:
+        raise _config.ConfigError(f"--vary key {key!r} must be section.name or section.name[i], "
+                                  "e.g. hydro.alpha_stall_deg or robot.mass[3]")
+    section, name, index = m.group(1), m.group(2), m.group(3)
+    default = _config.default_config()
+    if section not in default or name not in default[section]:
+        raise _config.ConfigError(f"--vary: unknown key '{section}.{name}'")
+    return section, name, None if index is None else int(index)
+
+
+def _list_for(cfg: dict, section: str, name: str) -> list:
+    value = cfg[section][name]
+    if not isinstance(value, list):
+        raise _config.ConfigError(f"--vary {section}.{name}[i]: {section}.{name} is not a list")
+    if not value and f"{section}.{name}" in JOINT_LISTS:
+        joints = len(cfg["robot"]["mass"]) - 1
+        value = [JOINT_LISTS[f"{section}.{name}"]] * joints
+        cfg[section][name] = value
+    return value
+
+
+def get_value(cfg: dict, key: str) -> float:
+    section, name, index = parse_key(key)
+    if index is None:
+        return cfg[section][name]
+    lst = _list_for(copy.deepcopy(cfg), section, name)
+    if index >= len(lst):
+        raise _config.ConfigError(f"--vary {key}: index {index} is out of range ({section}.{name} has "
+                                  f"{len(lst)} entries, indices 0..{len(lst) - 1})")
+    return lst[index]
+
+
+def set_value(cfg: dict, key: str, value: float) -> None:
+    """Set a (possibly indexed) numeric key in place."""
+    section, name, index = parse_key(key)
+    if index is None:
+        old = cfg[section][name]
+        if isinstance(old, (bool, str, list)):
+            raise _config.ConfigError(f"--vary {key}: {section}.{name} is not a number"
+                                      + (" (vary one element: {key}[i])" if isinstance(old, list) else ""))
+        cfg[section][name] = float(value)
+        return
+    lst = _list_for(cfg, section, name)
+    if index >= len(lst):
+        raise _config.ConfigError(f"--vary {key}: index {index} is out of range ({section}.{name} has "
+                                  f"{len(lst)} entries, indices 0..{len(lst) - 1})")
+    lst = list(lst)
+    lst[index] = float(value)
+    cfg[section][name] = lst
+
+
+def unit(key: str) -> str:
+    section, name, _ = parse_key(key)
+    return UNITS.get(f"{section}.{name}", "")
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One varied key and its values."""
+
+    key: str
+    values: tuple[float, ...]
+
+    @property
+    def is_fluke(self) -> bool:
+        return self.key in FLUKE_KEYS
+
+
+def parse_values(text: str, name: str) -> np.ndarray:
+    """``START:STOP:COUNT`` (inclusive) or a single value; ConfigError naming ``name``."""
+    parts = text.split(":")
+    try:
+        if len(parts) == 1:
+            ends, count = [float(parts[0])], 1
+        elif len(parts) == 3:
+            ends, count = [float(parts[0]), float(parts[1])], int(parts[2])
+            if not 1 <= count <= MAX_AXIS:
+                raise ValueError
+        else:
+            raise ValueError
+    except ValueError:
+        raise _config.ConfigError(
+            f"{name} must be START:STOP:COUNT (inclusive, 1 <= COUNT <= {MAX_AXIS}) or one value, got {text!r}"
+        ) from None
+    if not all(math.isfinite(v) for v in ends):
+        raise _config.ConfigError(f"{name} must be finite, got {text!r}")
+    return np.linspace(ends[0], ends[-1], count)
+
+
+def parse_vary(text: str) -> Axis:
+    """``KEY=START:STOP:COUNT`` (or ``KEY=VALUE``) -> Axis."""
+    if "=" not in text:
+        raise _config.ConfigError(f"--vary {text!r}: expected KEY=START:STOP:COUNT, e.g. hydro.alpha_stall_deg=12:18:7")
+    key, spec = (s.strip() for s in text.split("=", 1))
+    parse_key(key)
+    return Axis(key, tuple(float(v) for v in parse_values(spec, f"--vary {key}")))
+
+
+def check_axes(axes: Sequence[Axis]) -> None:
+    keys = [a.key for a in axes]
+    if len(set(keys)) != len(keys):
+        raise _config.ConfigError(f"--vary: a key is given twice ({', '.join(keys)})")
+    n = math.prod(len(a.values) for a in axes)
+    if n > MAX_POINTS:
+        raise _config.ConfigError(f"the grid has {' x '.join(str(len(a.values)) for a in axes)} = {n} points; "
+                                  f"at most {MAX_POINTS} per sweep")
+
+
+def grid(axes: Sequence[Axis]) -> list[tuple[float, ...]]:
+    """Every point of the Cartesian product, the first axis slowest."""
+    check_axes(axes)
+    return [tuple(float(v) for v in p) for p in itertools.product(*(a.values for a in axes))]
+
+
+def config_of(cfg: dict, keys: Sequence[str], values: Sequence[float]) -> dict:
+    """A copy of ``cfg`` with the keys set to the values."""
+    out = copy.deepcopy(cfg)
+    for k, v in zip(keys, values):
+        set_value(out, k, v)
+    return out
+
+
+def blank(cfg: dict, keys: Sequence[str]) -> dict:
+    """A copy of ``cfg`` with the varied values replaced by None: what the points of a sweep share."""
+    out = copy.deepcopy(cfg)
+    for key in keys:
+        section, name, index = parse_key(key)
+        if index is None:
+            out[section][name] = None
+        else:
+            lst = list(_list_for(out, section, name))
+            if index < len(lst):
+                lst[index] = None
+            out[section][name] = lst
+    return out
+
+
+def fluke_of(cfg: dict, keys: Sequence[str], point: Sequence[float]) -> tuple[float, float]:
+    """The point's (k_amp, psi_deg): its own values where varied, else the configuration's."""
+    k = point[keys.index("gait.k_amp")] if "gait.k_amp" in keys else cfg["gait"]["k_amp"]
+    p = point[keys.index("gait.psi_deg")] if "gait.psi_deg" in keys else cfg["gait"]["psi_deg"]
+    return float(k), float(p)
+
+
+def group_of(keys: Sequence[str], point: Sequence[float]) -> tuple[float, ...]:
+    """The point's values of the non-fluke keys: points with equal groups share robot and gait."""
+    return tuple(v for k, v in zip(keys, point) if k not in FLUKE_KEYS)
+
+
+def column_name(key: str) -> str:
+    return key
+
+
+def describe(value: Any) -> str:
+    return f"{value:g}" if isinstance(value, float) else repr(value)
