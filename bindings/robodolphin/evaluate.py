@@ -25,7 +25,9 @@ from . import config as _config
 from . import vary
 from .vary import FLUKE_KEYS
 
-OBJECTIVES = ("steady", "from-rest")
+OBJECTIVES = ("steady", "from-rest", "cost-of-transport", "speed-per-power")
+# What each objective needs: the steady cycle, the run from rest.
+_NEEDS_STEADY = ("steady", "cost-of-transport", "speed-per-power")
 G = 9.81  # m/s^2, in the cost of transport
 
 
@@ -73,7 +75,7 @@ def settings_from_config(cfg: dict, objective: str = "steady", both: bool = True
         raise _config.ConfigError(f"--chunk must be in [0, 100000] (0: one grid row), got {chunk}")
     s = cfg["sim"]
     return SweepSettings(
-        steady=both or objective == "steady",
+        steady=both or objective in _NEEDS_STEADY,
         from_rest=both or objective == "from-rest",
         from_rest_periods=float(s["periods"]),
         rtol=float(s["rtol"]),
@@ -182,8 +184,31 @@ def evaluate_points(
 
 
 def objective_value(row: dict, objective: str) -> float:
-    v = row["steady_speed"] if objective == "steady" else row["mean_speed_from_rest"]
-    return v if v is not None and math.isfinite(v) else -math.inf
+    """The value to maximize; -inf where it is undefined.
+
+    ``steady`` and ``from-rest``: the speed (m/s).  ``cost-of-transport``: minus the
+    cost of transport of forward swimming (undefined at zero or negative steady
+    speed).  ``speed-per-power``: steady speed over mean joint power (m/s per W,
+    forward swimming with positive power only).
+    """
+    def finite(v):
+        return v is not None and math.isfinite(v)
+
+    if objective == "from-rest":
+        v = row["mean_speed_from_rest"]
+        return v if finite(v) else -math.inf
+    speed = row["steady_speed"]
+    if objective == "steady":
+        return speed if finite(speed) else -math.inf
+    if not finite(speed) or speed <= 0:
+        return -math.inf
+    if objective == "cost-of-transport":
+        cot = row["cost_of_transport"]
+        return -cot if finite(cot) else -math.inf
+    if objective == "speed-per-power":
+        power = row["mean_power_w"]
+        return speed / power if finite(power) and power > 0 else -math.inf
+    raise ValueError(f"objective must be one of {', '.join(OBJECTIVES)}, got {objective!r}")
 
 
 @functools.lru_cache(maxsize=64)

@@ -35,7 +35,7 @@ from typing import Any, Iterable, Sequence
 
 from .config import ConfigError
 from .evaluate import columns
-from .writers import write_csv, write_json
+from .writers import cell, write_csv, write_json
 
 DB_NAME = "sweep.sqlite"
 LOCK_NAME = ".sweep.lock"
@@ -60,12 +60,6 @@ def canonical(doc: Any) -> str:
 
 def digest(doc: Any) -> str:
     return hashlib.sha256(canonical(doc).encode()).hexdigest()
-
-
-def _fmt(v: Any) -> str:
-    if isinstance(v, float):
-        return "" if math.isnan(v) else repr(v)
-    return str(v)
 
 
 class StoreError(RuntimeError):
@@ -215,7 +209,7 @@ class SweepStore:
             # A CSV this store did not write: keep it rather than overwrite it silently.
             shutil.copy2(self.csv, self.csv + ".bak")
         try:
-            write_csv(self.csv, self.columns, ([_fmt(r[c]) for c in self.columns] for r in rows if r is not None))
+            write_csv(self.csv, self.columns, ([cell(r[c]) for c in self.columns] for r in rows if r is not None))
             write_json(self.meta_path, meta)
         except OSError as e:
             raise StoreError(f"cannot write the export {e.filename or self.csv}: {e.strerror or e}; "

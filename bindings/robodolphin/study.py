@@ -16,6 +16,7 @@ import numpy as np
 
 from . import _core
 from . import config as _config
+from . import evaluate
 from . import sweep as _sweep
 from .evaluate import cost_of_transport
 from .gait.export import gait_summary
@@ -103,6 +104,21 @@ def ks_study(cfg: dict, ks_values, psi_vals, k_count: int, objective: str, jobs:
             "scaling_only_speed": _sweep.objective_value(scale, objective),
         })
     return rows
+
+
+# The paper's two named gaits of the k_s = 1 study: its baseline and its reported optimum.
+PAPER_GAITS = (("baseline", 1.0, 0.0), ("paper's k_s = 1 optimum", 1.0, 25.0))
+
+
+def reference_gaits(cfg: dict) -> list[dict]:
+    """This model's steady speed and cost of transport at the paper's baseline and optimum gaits."""
+    settings = _sweep.settings_from_config(cfg, "steady", both=False)
+    robot, base = evaluate.built(cfg)
+    rows = evaluate.evaluate_points(robot, base, [(k, p) for _, k, p in PAPER_GAITS], settings)
+    return [{"label": label, "k_amp": k, "psi_deg": p, "steady_speed": r["steady_speed"],
+             "cost_of_transport": r["cost_of_transport"],
+             "torque_amplitude": [r[f"tau{j}_amplitude"] for j in range(1, robot.links)]}
+            for (label, k, p), r in zip(PAPER_GAITS, rows)]
 
 
 def sensitivity(cfg: dict) -> list[dict]:

@@ -60,6 +60,13 @@ def atomic_open(path: str | os.PathLike, mode: str = "w", **kwargs) -> Iterator[
         raise
 
 
+def cell(v: Any) -> str:
+    """A CSV cell: floats with every digit (repr), NaN as an empty cell."""
+    if isinstance(v, float):
+        return "" if math.isnan(v) else repr(v)
+    return "" if v is None else str(v)
+
+
 def write_json(path: str | os.PathLike, doc: Any) -> str:
     with atomic_open(path) as fh:
         json.dump(clean(doc), fh, indent=2)

@@ -11,12 +11,14 @@ import numpy as np
 
 from .. import config as _config
 from .. import figures
+from .. import gaitopt
+from .. import pareto
 from .. import report
 from .. import study
 from .. import sweep as _sweep
-from ..provenance import provenance
-from ..writers import write_csv, write_json
 from .. import vary
+from ..provenance import provenance
+from ..writers import cell, write_csv, write_json
 from .common import Interrupted, add_common, add_ranges, axes, emit, load, out_dir
 
 
@@ -94,11 +96,24 @@ def cmd_sweep(args, argv) -> int:
     return 0
 
 
+def _max_torque(args) -> dict[int, float]:
+    out = {}
+    for text in args.max_torque:
+        try:
+            j, v = text.split("=", 1)
+            out[int(j)] = float(v)
+        except ValueError:
+            raise _config.ConfigError(f"--max-torque {text!r}: expected JOINT=N_M, e.g. 1=1.2 (tau1 <= 1.2 N m)") \
+                from None
+    return out
+
+
 def cmd_optimize(args, argv) -> int:
     cfg = load(args)
     grid_axes = axes(args)
-    if [a.key for a in grid_axes] != list(vary.FLUKE_KEYS):
-        raise _config.ConfigError("optimize refines (k_amp, psi): give --k-amp and --psi-deg ranges, not --vary")
+    limits = _max_torque(args)
+    if [a.key for a in grid_axes] != list(vary.FLUKE_KEYS) or limits or args.objective not in ("steady", "from-rest"):
+        return _optimize_gait(args, argv, cfg, grid_axes, limits)
     out = out_dir(args)
     rows, settings = _sweep_rows(args, cfg, argv, grid_axes, out)
     k_vals, p_vals = grid_axes[0].values, grid_axes[1].values
@@ -113,6 +128,75 @@ def cmd_optimize(args, argv) -> int:
         f"  grid best k_amp={s['grid_best']['k_amp']:g} psi={s['grid_best']['psi_deg']:g} deg "
         f"speed {s['grid_best']['speed']:.5f} m/s; {s['evaluations']} refinement evaluations",
     ])
+    return 0
+
+
+def _optimize_gait(args, argv, cfg, grid_axes, limits) -> int:
+    gaitopt.check_limits(cfg, limits)
+    out = out_dir(args)
+    t0 = time.perf_counter()
+    try:
+        opt = gaitopt.optimize_gait(cfg, grid_axes, args.objective, max_torque=limits, generations=args.generations,
+                                    population=args.population, seed=args.seed, jobs=args.jobs,
+                                    backend=args.backend, scheduler=args.scheduler, out_dir=out,
+                                    progress=not args.no_progress)
+    except KeyboardInterrupt:
+        where = (f"every finished evaluation is kept in {os.path.join(out, 'evaluations', _sweep.DB_NAME)}; "
+                 "rerun the same command to continue") if out else "nothing was kept (no --out)"
+        raise Interrupted(f"interrupted: {where}") from None
+    wall = time.perf_counter() - t0
+    row = opt["row"]
+    joints = len(cfg["robot"]["mass"]) - 1
+    s = {
+        "objective": opt["objective"], "method": "cma-es", "point": opt["point"], "value": opt["value"],
+        "k_amp": row["k_amp"], "psi_deg": row["psi_deg"], "speed": row["steady_speed"],
+        "steady_speed": row["steady_speed"], "mean_speed_from_rest": row["mean_speed_from_rest"],
+        "torque_amplitude": [row[f"tau{k}_amplitude"] for k in range(1, joints + 1)],
+        "cost_of_transport": row["cost_of_transport"], "mean_power_w": row["mean_power_w"],
+        "max_torque": limits, "seed_best": opt["seed_best"], "evaluations": opt["evaluations"],
+        "feasible_evaluations": opt["feasible_evaluations"], "wall_time_s": wall,
+        "wall_time_per_evaluation_s": wall / max(1, opt["evaluations"]),
+    }
+    if out:
+        write_json(os.path.join(out, "optimum.json"), {**s, "row": row, "path": opt["path"],
+                                                       "bounds": opt["bounds"], "provenance": provenance(cfg, argv)})
+        write_csv(os.path.join(out, "optimize_path.csv"), ["generation", "evaluations", "best_value", *opt["keys"]],
+                  ([p["generation"], p["evaluations"], p["best_value"],
+                    *[(p["best_point"] or {}).get(k) for k in opt["keys"]]] for p in opt["path"]))
+    where = " ".join(f"{k}={v:.4g}" for k, v in opt["point"].items())
+    taus = " / ".join(f"{t:.3f}" for t in s["torque_amplitude"])
+    emit(args, s, [
+        f"optimize ({args.objective}, CMA-ES): {where}",
+        f"  {args.objective} {s['value']:.5g}; steady speed {s['steady_speed']:.5f} m/s, torques {taus} N m, "
+        f"CoT {s['cost_of_transport']:.4f}",
+        f"  {s['evaluations']} evaluations ({s['feasible_evaluations']} feasible) in {wall:.1f} s",
+    ])
+    return 0
+
+
+def cmd_pareto(args, argv) -> int:
+    cfg = load(args)
+    grid_axes = axes(args)
+    out = out_dir(args)
+    args.only_objective = True
+    args.objective = "steady"
+    rows, _ = _sweep_rows(args, cfg, argv, grid_axes, out, label="pareto")
+    idx = pareto.front(rows)
+    keys = [a.key for a in grid_axes]
+    front_rows = [rows[i] for i in idx]
+    reference = study.reference_gaits(cfg)
+    s = {"points": len(rows), "candidates": len(pareto.candidates(rows)), "front": len(idx), "keys": keys,
+         "front_points": [{**_point(rows[i], grid_axes), "steady_speed": rows[i]["steady_speed"],
+                           "cost_of_transport": rows[i]["cost_of_transport"]} for i in idx],
+         "reference": reference}
+    if out:
+        cols = _sweep.columns(len(cfg["robot"]["mass"]) - 1, keys)
+        write_csv(os.path.join(out, "pareto.csv"), cols, ([cell(r[c]) for c in cols] for r in front_rows))
+        write_json(os.path.join(out, "pareto.json"), {**s, "provenance": provenance(cfg, argv)})
+    lines = [f"pareto: {len(idx)} non-dominated of {s['candidates']} forward-swimming gaits ({len(rows)} points)"]
+    lines += [f"  {r['steady_speed']:.4f} m/s, CoT {r['cost_of_transport']:.4f}: "
+              + " ".join(f"{k}={r[k]:.4g}" for k in keys) for r in s["front_points"][:10]]
+    emit(args, s, lines)
     return 0
 
 
@@ -161,10 +245,22 @@ def add_parsers(sub) -> None:
     add_ranges(p, "0:1:21", "0:180:181")
     p.set_defaults(func=cmd_sweep)
 
-    p = sub.add_parser("optimize", help="grid sweep then bounded local refinement")
+    p = sub.add_parser("optimize", help="grid sweep then bounded local refinement; with --vary, CMA-ES over "
+                                        "any keys with torque limits")
     add_common(p)
     add_ranges(p, "0:1:11", "0:180:37")
+    p.add_argument("--max-torque", metavar="J=N_M", action="append", default=[],
+                   help="torque limit on joint J (tau_J amplitude on the steady cycle, N m); repeatable")
+    p.add_argument("--generations", type=int, default=gaitopt.DEFAULT_GENERATIONS,
+                   help="CMA-ES generations (default %(default)s)")
+    p.add_argument("--population", type=int, default=None, help="CMA-ES population (default 4 + 3 ln d)")
+    p.add_argument("--seed", type=int, default=0, help="CMA-ES random seed (default %(default)s)")
     p.set_defaults(func=cmd_optimize)
+
+    p = sub.add_parser("pareto", help="gaits not dominated in (steady speed, cost of transport) over a grid")
+    add_common(p)
+    add_ranges(p, "0:1:11", "0:180:19")
+    p.set_defaults(func=cmd_pareto)
 
     p = sub.add_parser("ks-study", help="optimized speed against the amplitude bound k_s (paper Fig. 9)")
     add_common(p)

@@ -1,0 +1,182 @@
+"""Whole-gait optimization: CMA-ES over any varied keys, with torque limits on the steady cycle.
+
+The search space is the box of the varied keys' ranges (each key's smallest
+and largest value), scaled to [0, 1]^d.  The optimizer is CMA-ES (the
+``cmaes`` package, bounded, seeded), started from the best feasible point of
+a seed grid (the keys' values as given); each generation's population is
+evaluated as one sweep (threads or Dask, the same numbers either way, stored
+in ``out_dir`` when given so an interrupted or repeated run reuses every
+finished evaluation).
+
+Objectives (:func:`robodolphin.evaluate.objective_value`): ``steady``,
+``from-rest`` (speeds to maximize), ``cost-of-transport`` (minimized),
+``speed-per-power`` (maximized).  Constraints: ``max_torque`` maps a joint
+number k (tau_k, 1..N-1) to a limit (N m) on that joint's torque amplitude on
+the steady cycle.  A point is feasible when its steady state was found, its
+objective is defined and every limit holds; the result is the best feasible
+point evaluated, never worse than the best feasible seed.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from typing import Callable, Sequence
+
+import numpy as np
+
+from . import config as _config
+from . import sweep as _sweep
+from . import vary
+from .evaluate import SweepSettings, objective_value
+
+DEFAULT_GENERATIONS = 30
+
+
+def feasible(row: dict, objective: str, max_torque: dict[int, float]) -> bool:
+    if row["status"] not in ("newton", "integration", "ok"):
+        return False
+    if not math.isfinite(objective_value(row, objective)):
+        return False
+    for k, limit in max_torque.items():
+        tau = row.get(f"tau{k}_amplitude", math.nan)
+        if not (math.isfinite(tau) and tau <= limit):
+            return False
+    return True
+
+
+def violation(row: dict, max_torque: dict[int, float]) -> float:
+    """Sum of the relative torque excesses (0 when every limit holds)."""
+    out = 0.0
+    for k, limit in max_torque.items():
+        tau = row.get(f"tau{k}_amplitude", math.nan)
+        out += (max(0.0, tau - limit) / limit) if math.isfinite(tau) else 10.0
+    return out
+
+
+def settings_for(cfg: dict, objective: str, max_torque: dict[int, float]) -> SweepSettings:
+    """Steady-only unless the objective is from-rest; from-rest with torque limits needs both."""
+    both = objective == "from-rest" and bool(max_torque)
+    return _sweep.settings_from_config(cfg, objective, both=both)
+
+
+def check_limits(cfg: dict, max_torque: dict[int, float]) -> None:
+    joints = len(cfg["robot"]["mass"]) - 1
+    for k, v in max_torque.items():
+        if not 1 <= k <= joints:
+            raise _config.ConfigError(f"--max-torque {k}={v:g}: the joint must be in 1..{joints} (tau1..tau{joints})")
+        if not (math.isfinite(v) and v > 0):
+            raise _config.ConfigError(f"--max-torque {k}={v:g}: the limit must be a positive number of N m")
+
+
+def optimize_gait(
+    cfg: dict,
+    axes: Sequence[vary.Axis],
+    objective: str = "steady",
+    *,
+    max_torque: dict[int, float] | None = None,
+    generations: int = DEFAULT_GENERATIONS,
+    population: int | None = None,
+    seed: int = 0,
+    jobs: int = 1,
+    backend: str = "threads",
+    scheduler: str | None = None,
+    out_dir: str | None = None,
+    progress: bool = True,
+    on_generation: Callable[[int, dict], None] | None = None,
+) -> dict:
+    """The best feasible gait over the box of ``axes`` (see the module's description).
+
+    Returns ``point`` (key -> value), ``row`` (its sweep row), ``value`` (the
+    objective, in its own sense: cost of transport minimized is reported as
+    the cost), ``seed_best``, ``evaluations``, ``path`` (per generation: the
+    best feasible so far) and ``feasible_evaluations``.
+    """
+    from cmaes import CMA
+
+    max_torque = dict(max_torque or {})
+    check_limits(cfg, max_torque)
+    axes = list(axes)
+    if not axes:
+        raise _config.ConfigError("optimize needs at least one varied key (--vary, --k-amp or --psi-deg)")
+    if not 1 <= generations <= 10_000:
+        raise _config.ConfigError(f"--generations must be in [1, 10000], got {generations}")
+    keys = [a.key for a in axes]
+    lo = np.array([min(a.values) for a in axes], dtype=float)
+    hi = np.array([max(a.values) for a in axes], dtype=float)
+    span = np.where(hi > lo, hi - lo, 1.0)
+    free = hi > lo
+    settings = settings_for(cfg, objective, max_torque)
+    evaluated: dict[tuple, dict] = {}
+
+    def evaluate(points: list[tuple], label: str) -> list[dict]:
+        new = [p for p in dict.fromkeys(points) if p not in evaluated]
+        if new:
+            sub = None if out_dir is None else os.path.join(out_dir, "evaluations")
+            rows = _sweep.run_sweep(cfg, new, settings, keys=keys, jobs=jobs, backend=backend, scheduler=scheduler,
+                                    out_dir=sub, progress=progress, label=label)
+            evaluated.update(zip(new, rows))
+        return [evaluated[p] for p in points]
+
+    def score(row: dict) -> float:
+        """What CMA-ES minimizes: minus the objective if feasible, else a penalty above every feasible value."""
+        if feasible(row, objective, max_torque):
+            return -objective_value(row, objective)
+        return 1e6 * (1.0 + violation(row, max_torque))
+
+    # Seeds: the grid of the given values.
+    seeds = vary.grid(axes)
+    seed_rows = evaluate(seeds, "seed grid")
+    ok = [(p, r) for p, r in zip(seeds, seed_rows) if feasible(r, objective, max_torque)]
+    best_p, best_r = min(ok, key=lambda pr: score(pr[1])) if ok else (None, None)
+    seed_best = None if best_p is None else {"point": dict(zip(keys, best_p)),
+                                             "value": _reported(best_r, objective)}
+    start = np.array(best_p if best_p is not None else (lo + hi) / 2, dtype=float)
+    mean = np.where(free, (start - lo) / span, 0.5)
+    d = int(free.sum())
+    path = []
+    if d > 0:
+        opt = CMA(mean=mean[free], sigma=0.25, bounds=np.array([[0.0, 1.0]] * d), seed=seed,
+                  population_size=population)
+        for gen in range(generations):
+            xs = [opt.ask() for _ in range(opt.population_size)]
+            points = []
+            for x in xs:
+                full = mean.copy()
+                full[free] = x
+                points.append(tuple(float(v) for v in lo + np.clip(full, 0.0, 1.0) * span))
+            rows = evaluate(points, f"generation {gen + 1}/{generations}")
+            opt.tell([(x, score(r)) for x, r in zip(xs, rows)])
+            for p, r in zip(points, rows):
+                if feasible(r, objective, max_torque) and (best_r is None or score(r) < score(best_r)):
+                    best_p, best_r = p, r
+            step = {"generation": gen + 1, "evaluations": len(evaluated),
+                    "best_value": None if best_r is None else _reported(best_r, objective),
+                    "best_point": None if best_p is None else dict(zip(keys, best_p))}
+            path.append(step)
+            if on_generation is not None:
+                on_generation(gen + 1, step)
+            if opt.should_stop():
+                break
+    if best_r is None:
+        raise RuntimeError("no feasible gait: every evaluated point failed, or broke a torque limit")
+    return {
+        "objective": objective,
+        "keys": keys,
+        "bounds": {k: [float(a), float(b)] for k, a, b in zip(keys, lo, hi)},
+        "max_torque": max_torque,
+        "point": dict(zip(keys, best_p)),
+        "row": best_r,
+        "value": _reported(best_r, objective),
+        "seed_best": seed_best,
+        "evaluations": len(evaluated),
+        "feasible_evaluations": sum(feasible(r, objective, max_torque) for r in evaluated.values()),
+        "path": path,
+        "settings": settings.as_dict(),
+    }
+
+
+def _reported(row: dict, objective: str) -> float:
+    """The objective in its own sense (the cost of transport as a cost, not negated)."""
+    v = objective_value(row, objective)
+    return -v if objective == "cost-of-transport" else v
