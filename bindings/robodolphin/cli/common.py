@@ -8,7 +8,10 @@ import math
 import os
 from typing import Sequence
 
+import numpy as np
+
 from .. import config as _config
+from .. import vary
 from ..evaluate import OBJECTIVES
 from ..writers import clean
 
@@ -46,10 +49,15 @@ def add_common(p: argparse.ArgumentParser, out_required: bool = False) -> None:
 
 def add_ranges(p: argparse.ArgumentParser, k_default: str | None, psi_default: str) -> None:
     if k_default is not None:
-        p.add_argument("--k-amp", metavar="START:STOP:COUNT", default=k_default,
-                       help=f"k_amp values, inclusive (default {k_default})")
-    p.add_argument("--psi-deg", metavar="START:STOP:COUNT", default=psi_default,
-                   help=f"psi values in degrees, inclusive (default {psi_default})")
+        p.add_argument("--k-amp", metavar="START:STOP:COUNT", default=None,
+                       help=f"k_amp values, inclusive (default {k_default} unless --vary is given)")
+    p.add_argument("--psi-deg", metavar="START:STOP:COUNT", default=None,
+                   help=f"psi values in degrees, inclusive (default {psi_default} unless --vary is given)")
+    p.set_defaults(k_default=k_default, psi_default=psi_default)
+    p.add_argument("--vary", metavar="KEY=START:STOP:COUNT", action="append", default=[],
+                   help="sweep any numeric configuration key, e.g. hydro.alpha_stall_deg=12:18:7, "
+                        "robot.mass[3]=0.4:0.6:5, wave.f=1.5:2.5:5, gait.amp_factor[0]=0.5:1.5:3 "
+                        "(0-based index into per-link/per-joint lists; repeatable; the first varies slowest)")
     p.add_argument("--objective", choices=OBJECTIVES, default="steady",
                    help="speed to maximize: steady (limit cycle) or from-rest (n-period average)")
     p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="threads (or Dask workers)")
@@ -63,15 +71,61 @@ def add_ranges(p: argparse.ArgumentParser, k_default: str | None, psi_default: s
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
 
 
+def axes(args) -> list:
+    """The grid's axes: every --vary, then --k-amp and --psi-deg (given, or the paper's defaults
+    when there is no --vary)."""
+    out = [vary.parse_vary(text) for text in args.vary]
+    k_text = getattr(args, "k_amp", None)
+    if k_text is None and not args.vary and args.k_default is not None:
+        k_text = args.k_default
+    p_text = args.psi_deg if args.psi_deg is not None or args.vary else args.psi_default
+    if k_text is not None:
+        k = vary.parse_values(k_text, "--k-amp")
+        if np.any(k < 0):
+            raise _config.ConfigError(f"--k-amp values must be >= 0, got min {k.min():g}")
+        out.append(vary.Axis("gait.k_amp", tuple(float(v) for v in k)))
+    if p_text is not None:
+        out.append(vary.Axis("gait.psi_deg", tuple(float(v) for v in vary.parse_values(p_text, "--psi-deg"))))
+    vary.check_axes(out)
+    return out
+
+
 def load(args) -> dict:
     return _config.load_config(args.config, args.set)
 
 
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C, with what was kept: ``str()`` is the sentence the command line prints."""
+
+
+def prepare_dir(path: str, option: str = "--out") -> str:
+    """Create ``path`` (and its parents) and check that files can be written there.
+
+    Called before any computation, so a bad --out costs nothing; ConfigError
+    (exit code 2) names the option, the path and what is wrong.
+    """
+    p = os.fspath(path)
+    if os.path.exists(p) and not os.path.isdir(p):
+        raise _config.ConfigError(f"{option} {p}: exists and is not a directory")
+    try:
+        os.makedirs(p, exist_ok=True)
+    except (FileExistsError, NotADirectoryError):
+        raise _config.ConfigError(f"{option} {p}: a parent of it is a file, not a directory") from None
+    except OSError as e:
+        raise _config.ConfigError(f"{option} {p}: cannot create the directory: {e.strerror}") from None
+    probe = os.path.join(p, f".robodolphin-write-test-{os.getpid()}")
+    try:
+        with open(probe, "w") as fh:
+            fh.write("ok\n")
+        os.unlink(probe)
+    except OSError as e:
+        raise _config.ConfigError(f"{option} {p}: cannot write files there: {e.strerror}") from None
+    return p
+
+
 def out_dir(args, default: str | None = None) -> str | None:
     out = args.out or default
-    if out is not None:
-        os.makedirs(out, exist_ok=True)
-    return out
+    return None if out is None else prepare_dir(out)
 
 
 def emit(args, summary: dict, lines: Sequence[str]) -> None:

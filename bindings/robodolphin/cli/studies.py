@@ -4,30 +4,56 @@ from __future__ import annotations
 
 import math
 import os
+import sys
 import time
 
 import numpy as np
 
 from .. import config as _config
 from .. import figures
+from .. import gaitopt
+from .. import pareto
 from .. import report
 from .. import study
 from .. import sweep as _sweep
+from .. import vary
 from ..provenance import provenance
-from ..writers import write_csv, write_json
-from .common import add_common, add_format, add_ranges, emit, load, out_dir, parser
+from ..writers import cell, write_csv, write_json
+from .common import Interrupted, add_common, add_format, add_ranges, axes, emit, load, out_dir, parser
 
 
-def _sweep_rows(args, cfg, argv, k_vals, p_vals, out, label="sweep", stats=None):
+def _sweep_rows(args, cfg, argv, grid_axes, out, label="sweep", stats=None):
     settings = _sweep.settings_from_config(cfg, args.objective, both=not args.only_objective, chunk=args.chunk)
-    pts = _sweep.grid_points(k_vals, p_vals)
-    meta = {"provenance": provenance(cfg, argv), "k_amp": list(k_vals), "psi_deg": list(p_vals)}
-    rows = _sweep.run_sweep(
-        cfg, pts, settings, jobs=args.jobs, out_dir=out,
-        progress=not args.no_progress, backend=args.backend, scheduler=args.scheduler,
-        meta_extra=meta, label=label, stats=stats,
-    )
+    keys = [a.key for a in grid_axes]
+    pts = vary.grid(grid_axes)
+    meta = {"provenance": provenance(cfg, argv), "axes": {a.key: list(a.values) for a in grid_axes}}
+    stats = {} if stats is None else stats
+    try:
+        rows = _sweep.run_sweep(
+            cfg, pts, settings, keys=keys, jobs=args.jobs, out_dir=out,
+            progress=not args.no_progress, backend=args.backend, scheduler=args.scheduler,
+            meta_extra=meta, label=label, stats=stats, grid_axes=grid_axes,
+        )
+    except KeyboardInterrupt:
+        done = stats.get("finished", 0)
+        where = (f"{done} of {len(pts)} points are kept in {os.path.join(out, _sweep.DB_NAME)} "
+                 "(exported to sweep.csv); rerun the same command to resume") if out else \
+            "nothing was kept (no --out)"
+        raise Interrupted(f"interrupted: {where}") from None
     return rows, settings
+
+
+def _point(row, grid_axes) -> dict:
+    return {a.key: row[a.key] if a.key not in vary.FLUKE_KEYS else row[a.key.split(".")[1]] for a in grid_axes}
+
+
+def _save_map(rows, objective, path, *args, formats=()) -> str | None:
+    """The speed map, or a one-line notice on stderr when no point has a finite speed."""
+    key = "steady_speed" if objective == "steady" else "mean_speed_from_rest"
+    if not any(math.isfinite(r[key]) for r in rows):
+        print(f"notice: no point has a finite {objective} speed; {os.path.basename(path)} not drawn", file=sys.stderr)
+        return None
+    return figures.save(figures.speed_map(rows, objective, *args), path, formats)
 
 
 def _best(rows, objective):
@@ -37,41 +63,60 @@ def _best(rows, objective):
 
 def cmd_sweep(args, argv) -> int:
     cfg = load(args)
-    k_vals = _sweep.parse_range(args.k_amp, "--k-amp")
-    p_vals = _sweep.parse_range(args.psi_deg, "--psi-deg")
+    grid_axes = axes(args)
     out = out_dir(args)
     t0 = time.perf_counter()
     stats: dict = {}
-    rows, _ = _sweep_rows(args, cfg, argv, k_vals, p_vals, out, stats=stats)
+    rows, _ = _sweep_rows(args, cfg, argv, grid_axes, out, stats=stats)
     wall = time.perf_counter() - t0
     best = _best(rows, args.objective)
     failed = sum(r["status"] in ("failed", "error") for r in rows)
-    if out:
-        figures.save(figures.speed_map(rows, args.objective), os.path.join(out, "speed_map.png"), args.format)
+    keys = [a.key for a in grid_axes]
+    if out and keys == list(vary.FLUKE_KEYS):
+        _save_map(rows, args.objective, os.path.join(out, "speed_map.png"), formats=args.format)
     s = {
         "points": len(rows), "failed": failed, "objective": args.objective, "wall_time_s": wall,
         "computed": stats.get("computed"), "resumed": stats.get("resumed"), "backend": args.backend,
+        "keys": keys,
         "best": None if best is None else {
-            "k_amp": best["k_amp"], "psi_deg": best["psi_deg"],
+            **_point(best, grid_axes), "k_amp": best["k_amp"], "psi_deg": best["psi_deg"],
             "speed": _sweep.objective_value(best, args.objective),
             "steady_speed": best["steady_speed"], "mean_speed_from_rest": best["mean_speed_from_rest"],
         },
         "csv": os.path.join(out, "sweep.csv") if out else None,
+        "netcdf": os.path.join(out, "sweep.nc") if out else None,
     }
+    if out:
+        s["summary_json"] = write_json(os.path.join(out, "summary.json"), s)
     lines = [f"sweep: {len(rows)} points ({failed} failed) in {wall:.1f} s"]
     if best is not None:
-        lines.append(f"  best {args.objective}: k_amp={best['k_amp']:g} psi={best['psi_deg']:g} deg "
-                     f"speed {s['best']['speed']:.5f} m/s")
+        where = " ".join(f"{k}={v:g}" for k, v in _point(best, grid_axes).items())
+        lines.append(f"  best {args.objective}: {where} speed {s['best']['speed']:.5f} m/s")
     emit(args, s, lines)
     return 0
 
 
+def _max_torque(args) -> dict[int, float]:
+    out = {}
+    for text in args.max_torque:
+        try:
+            j, v = text.split("=", 1)
+            out[int(j)] = float(v)
+        except ValueError:
+            raise _config.ConfigError(f"--max-torque {text!r}: expected JOINT=N_M, e.g. 1=1.2 (tau1 <= 1.2 N m)") \
+                from None
+    return out
+
+
 def cmd_optimize(args, argv) -> int:
     cfg = load(args)
-    k_vals = _sweep.parse_range(args.k_amp, "--k-amp")
-    p_vals = _sweep.parse_range(args.psi_deg, "--psi-deg")
+    grid_axes = axes(args)
+    limits = _max_torque(args)
+    if [a.key for a in grid_axes] != list(vary.FLUKE_KEYS) or limits or args.objective not in ("steady", "from-rest"):
+        return _optimize_gait(args, argv, cfg, grid_axes, limits)
     out = out_dir(args)
-    rows, settings = _sweep_rows(args, cfg, argv, k_vals, p_vals, out)
+    rows, settings = _sweep_rows(args, cfg, argv, grid_axes, out)
+    k_vals, p_vals = grid_axes[0].values, grid_axes[1].values
     opt = _sweep.optimize(cfg, rows, args.objective, study.bounds(k_vals, p_vals), settings,
                           progress=not args.no_progress)
     s = {k: opt[k] for k in ("objective", "k_amp", "psi_deg", "speed", "grid_best", "evaluations")}
@@ -87,13 +132,84 @@ def cmd_optimize(args, argv) -> int:
     return 0
 
 
+def _optimize_gait(args, argv, cfg, grid_axes, limits) -> int:
+    gaitopt.check_limits(cfg, limits)
+    out = out_dir(args)
+    t0 = time.perf_counter()
+    try:
+        opt = gaitopt.optimize_gait(cfg, grid_axes, args.objective, max_torque=limits, generations=args.generations,
+                                    population=args.population, seed=args.seed, jobs=args.jobs,
+                                    backend=args.backend, scheduler=args.scheduler, out_dir=out,
+                                    progress=not args.no_progress)
+    except KeyboardInterrupt:
+        where = (f"every finished evaluation is kept in {os.path.join(out, 'evaluations', _sweep.DB_NAME)}; "
+                 "rerun the same command to continue") if out else "nothing was kept (no --out)"
+        raise Interrupted(f"interrupted: {where}") from None
+    wall = time.perf_counter() - t0
+    row = opt["row"]
+    joints = len(cfg["robot"]["mass"]) - 1
+    s = {
+        "objective": opt["objective"], "method": "cma-es", "point": opt["point"], "value": opt["value"],
+        "k_amp": row["k_amp"], "psi_deg": row["psi_deg"], "speed": row["steady_speed"],
+        "steady_speed": row["steady_speed"], "mean_speed_from_rest": row["mean_speed_from_rest"],
+        "torque_amplitude": [row[f"tau{k}_amplitude"] for k in range(1, joints + 1)],
+        "cost_of_transport": row["cost_of_transport"], "mean_power_w": row["mean_power_w"],
+        "max_torque": limits, "seed_best": opt["seed_best"], "evaluations": opt["evaluations"],
+        "feasible_evaluations": opt["feasible_evaluations"], "wall_time_s": wall,
+        "wall_time_per_evaluation_s": wall / max(1, opt["evaluations"]),
+    }
+    if out:
+        write_json(os.path.join(out, "optimum.json"), {**s, "row": row, "path": opt["path"],
+                                                       "bounds": opt["bounds"], "provenance": provenance(cfg, argv)})
+        write_csv(os.path.join(out, "optimize_path.csv"), ["generation", "evaluations", "best_value", *opt["keys"]],
+                  ([p["generation"], p["evaluations"], p["best_value"],
+                    *[(p["best_point"] or {}).get(k) for k in opt["keys"]]] for p in opt["path"]))
+    where = " ".join(f"{k}={v:.4g}" for k, v in opt["point"].items())
+    taus = " / ".join(f"{t:.3f}" for t in s["torque_amplitude"])
+    emit(args, s, [
+        f"optimize ({args.objective}, CMA-ES): {where}",
+        f"  {args.objective} {s['value']:.5g}; steady speed {s['steady_speed']:.5f} m/s, torques {taus} N m, "
+        f"CoT {s['cost_of_transport']:.4f}",
+        f"  {s['evaluations']} evaluations ({s['feasible_evaluations']} feasible) in {wall:.1f} s",
+    ])
+    return 0
+
+
+def cmd_pareto(args, argv) -> int:
+    cfg = load(args)
+    grid_axes = axes(args)
+    out = out_dir(args)
+    args.only_objective = True
+    args.objective = "steady"
+    rows, _ = _sweep_rows(args, cfg, argv, grid_axes, out, label="pareto")
+    idx = pareto.front(rows)
+    keys = [a.key for a in grid_axes]
+    front_rows = [rows[i] for i in idx]
+    reference = study.reference_gaits(cfg)
+    s = {"points": len(rows), "candidates": len(pareto.candidates(rows)), "front": len(idx), "keys": keys,
+         "front_points": [{**_point(rows[i], grid_axes), "steady_speed": rows[i]["steady_speed"],
+                           "cost_of_transport": rows[i]["cost_of_transport"]} for i in idx],
+         "reference": reference}
+    if out:
+        cols = _sweep.columns(len(cfg["robot"]["mass"]) - 1, keys)
+        write_csv(os.path.join(out, "pareto.csv"), cols, ([cell(r[c]) for c in cols] for r in front_rows))
+        write_json(os.path.join(out, "pareto.json"), {**s, "provenance": provenance(cfg, argv)})
+    lines = [f"pareto: {len(idx)} non-dominated of {s['candidates']} forward-swimming gaits ({len(rows)} points)"]
+    lines += [f"  {r['steady_speed']:.4f} m/s, CoT {r['cost_of_transport']:.4f}: "
+              + " ".join(f"{k}={r[k]:.4g}" for k in keys) for r in s["front_points"][:10]]
+    emit(args, s, lines)
+    return 0
+
+
 def cmd_ks_study(args, argv) -> int:
     cfg = load(args)
     ks_max = study.ks_max(cfg)
     ks_values = (_sweep.parse_range(args.ks, "--ks") if args.ks else np.linspace(1.0, ks_max, 6))
     if np.any(ks_values <= 0):
         raise _config.ConfigError("--ks values must be > 0")
-    p_vals = _sweep.parse_range(args.psi_deg, "--psi-deg")
+    if args.vary:
+        raise _config.ConfigError("ks-study varies k_s, k_amp and psi itself; --vary is not taken here")
+    p_vals = _sweep.parse_range(args.psi_deg or args.psi_default, "--psi-deg")
     if args.k_amp_count < 2:
         raise _config.ConfigError(f"--k-amp-count must be >= 2, got {args.k_amp_count}")
     out = out_dir(args)
@@ -126,19 +242,34 @@ def cmd_report(args, argv) -> int:
 
 def add_parsers(sub) -> None:
     p = parser(sub, "sweep", "mean speeds over a (k_amp, psi) grid (resumable)",
-               "sweep.csv (one row per grid point, written as chunks finish; rerunning resumes), "
-               "sweep.json (grid, settings, provenance), speed_map.png (--format adds .svg/.pdf).")
+               f"{_sweep.DB_NAME} (the results store: every finished point; rerunning resumes), its exports "
+               "sweep.csv (one row per grid point), sweep.json (grid, settings, provenance) and sweep.nc "
+               "(the gridded results), and speed_map.png for a (k_amp, psi) grid (--format adds .svg/.pdf).")
     add_common(p, out_required=True)
     add_ranges(p, "0:1:21", "0:180:181")
     add_format(p)
     p.set_defaults(func=cmd_sweep)
 
-    p = parser(sub, "optimize", "grid sweep then bounded local refinement",
-               "with --out DIR: the grid's sweep.csv and sweep.json (as `sweep`) and optimum.json "
-               "(the refined optimum, its row, provenance).")
+    p = parser(sub, "optimize", "grid sweep then bounded local refinement; with --vary, CMA-ES over "
+                                "any keys with torque limits",
+               "with --out DIR: the grid's store and exports (as `sweep`) and optimum.json (the optimum, its "
+               "row, provenance); with CMA-ES, evaluations/ (its store) and optimize_path.csv.")
     add_common(p)
     add_ranges(p, "0:1:11", "0:180:37")
+    p.add_argument("--max-torque", metavar="J=N_M", action="append", default=[],
+                   help="torque limit on joint J (tau_J amplitude on the steady cycle, N m); repeatable")
+    p.add_argument("--generations", type=int, default=gaitopt.DEFAULT_GENERATIONS,
+                   help="CMA-ES generations (default %(default)s)")
+    p.add_argument("--population", type=int, default=None, help="CMA-ES population (default 4 + 3 ln d)")
+    p.add_argument("--seed", type=int, default=0, help="CMA-ES random seed (default %(default)s)")
     p.set_defaults(func=cmd_optimize)
+
+    p = parser(sub, "pareto", "gaits not dominated in (steady speed, cost of transport) over a grid",
+               "with --out DIR: the grid's store and exports (as `sweep`), pareto.csv (the front's rows) and "
+               "pareto.json.")
+    add_common(p)
+    add_ranges(p, "0:1:11", "0:180:19")
+    p.set_defaults(func=cmd_pareto)
 
     p = parser(sub, "ks-study", "optimized speed against the amplitude bound k_s (paper Fig. 9)",
                "with --out DIR: ks_NN/ (one resumable sweep per k_s value), ks_study.csv, ks_study.json, "
