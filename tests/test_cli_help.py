@@ -22,6 +22,6 @@ def test_help_lists_the_files_written_and_the_defaults(command):
         for shown in ("(default: 5.0)", "(default: 30.0)", "(default: 1.0)", "(default: 960x540)", ".mp4", ".gif"):
             assert shown in text, shown
     if command == "sweep":
-        assert "sweep.csv" in text and "0:1:21)" in text
+        assert "sweep.csv" in text and "default 0:1:21" in text
     if command == "report":
         assert "baseline_swim.gif" in text and "fig6_snapshots.png" in text
