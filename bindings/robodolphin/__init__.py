@@ -16,6 +16,7 @@ from .config import gait as config_gait
 from .config import robot as config_robot
 from .gait import FourierGait, WaveParams, fit_gait
 from .sim import SimulationError, SimulationResult, simulate
+from . import vary  # noqa: E402  (rd.vary.parse_vary for sweeps over any key)
 
 
 def model(links: int = 4):

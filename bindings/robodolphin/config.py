@@ -45,6 +45,8 @@ _SIM_DEFAULTS = {
 }
 
 INTEGRATORS = ("cvode", "rk4")  # the C++ core's integrators
+# Keys that do not enter the computation (drawing only): not part of what defines a result.
+DRAWING_KEYS = ("robot.height",)
 
 _ROBOT_KEYS = ("mass", "length", "inertia", "area", "mass_centre", "hydro_centre")
 _HYDRO_KEYS = (
@@ -199,6 +201,15 @@ def _heights(value: Any, n: int) -> None:
     for i, v in enumerate(hs):
         if v <= 0:
             raise ConfigError(f"robot.height[{i}] must be > 0 (m), got {v}")
+
+
+def numbers_part(cfg: dict) -> dict:
+    """A copy of ``cfg`` without the drawing-only keys: what defines the numbers of a result."""
+    out = copy.deepcopy(cfg)
+    for key in DRAWING_KEYS:
+        section, name = key.split(".")
+        out.get(section, {}).pop(name, None)
+    return out
 
 
 def check_structure(cfg: Any, name: str = "cfg") -> None:

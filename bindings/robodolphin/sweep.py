@@ -137,7 +137,8 @@ def run_sweep(
     store = hashes = None
     code = _code_version(robot)
     if out_dir is not None:
-        base_doc = {"config": vary.blank(cfg, keys), "settings": settings.as_dict(), "varied": keys}
+        base_doc = {"config": _config.numbers_part(vary.blank(cfg, keys)), "settings": settings.as_dict(),
+                    "varied": keys}
         store = SweepStore(out_dir, base_doc, robot.links - 1, keys)
         hashes = point_hashes(store.base_hash, keys, chunks, settings, code)
         stored = store.done(hashes)
