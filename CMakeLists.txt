@@ -46,7 +46,8 @@ target_include_directories(robodolphin_core PUBLIC
 target_link_libraries(robodolphin_core PUBLIC Eigen3::Eigen ${RD_CVODE})
 target_compile_options(robodolphin_core PRIVATE -Wall -Wextra -Werror=return-type)
 find_package(Threads REQUIRED)
-target_link_libraries(robodolphin_core PUBLIC Threads::Threads)
+# dlopen of the model libraries built at run time (robodolphin.models).
+target_link_libraries(robodolphin_core PUBLIC Threads::Threads ${CMAKE_DL_LIBS})
 
 if(SKBUILD)
   set(PYBIND11_FINDPYTHON ON)
@@ -57,4 +58,7 @@ if(SKBUILD)
   install(TARGETS _core DESTINATION robodolphin)
   install(DIRECTORY derive/ DESTINATION robodolphin/derive FILES_MATCHING PATTERN "*.py")
   install(FILES configs/paper.toml DESTINATION robodolphin/configs)
+  # What robodolphin.models needs to compile a model library at run time: the
+  # C ABI of a model (the emitted code itself only includes <cmath>).
+  install(FILES cpp/include/robodolphin/model_abi.h DESTINATION robodolphin/include/robodolphin)
 endif()

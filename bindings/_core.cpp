@@ -174,6 +174,11 @@ PYBIND11_MODULE(_core, m) {
   });
 
   m.def("available_models", &available_models);
+  m.def("compiled_models", &compiled_models);
+  m.def("model_abi_version", &model_abi_version);
+  // robodolphin.models builds the library and knows the expected hash; see model.hpp.
+  m.def("load_model_library", &load_model_library, py::return_value_policy::reference, py::arg("path"),
+        py::arg("links"), py::arg("definition_hash"));
   // What the core was built with, for the provenance of every result.
   m.def("build_info", []() {
     py::dict d;
@@ -195,6 +200,7 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("links", &GeneratedModel::links)
       .def_readonly("coords", &GeneratedModel::coords)
       .def_property_readonly("definition_hash", [](const GeneratedModel& g) { return std::string(g.definition_hash); })
+      .def_readonly("origin", &GeneratedModel::origin)
       .def_property_readonly("param_names", [](const GeneratedModel& g) { return names(g.param_names, g.params); })
       .def_property_readonly("load_names", [](const GeneratedModel& g) { return names(g.load_names, g.loads); })
       .def_property_readonly("point_names", [](const GeneratedModel& g) { return names(g.point_names, g.points); })
@@ -296,6 +302,8 @@ PYBIND11_MODULE(_core, m) {
 
   py::class_<Robot>(m, "Robot")
       .def(py::init<RobotParams, HydroParams>(), py::arg("robot"), py::arg("hydro"))
+      .def(py::init<RobotParams, HydroParams, const GeneratedModel&>(), py::arg("robot"), py::arg("hydro"),
+           py::arg("model"))
       .def_property_readonly("links", &Robot::links)
       .def_property_readonly("p", &Robot::p)
       .def_property_readonly("total_mass", &Robot::total_mass)

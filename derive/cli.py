@@ -6,7 +6,7 @@ import argparse
 import sys
 import time
 
-from .model import MAX_LINKS, MIN_LINKS
+from .definition import MAX_LINKS, MIN_LINKS
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -64,6 +64,14 @@ class _Plain:
         for i in range(n):
             self.trig[sp.sin(self.phi[i])] = self.s[i]
             self.trig[sp.cos(self.phi[i])] = self.c[i]
+        self._collected: dict = {}
+
+    def collected(self, expr):
+        """_collect(expr), once per expression (M and F appear in several functions)."""
+        out = self._collected.get(expr)
+        if out is None:
+            out = self._collected[expr] = _collect(expr, self.state_symbols)
+        return out
 
     def __call__(self, expr):
         e = sp.sympify(expr).xreplace(self.dyn).xreplace(self.trig)
@@ -73,11 +81,51 @@ class _Plain:
         return e
 
 
-def _collect(expr, state_symbols):
-    """Group each expression by monomials of the state (sin/cos, speeds, loads)
-    with parameter-only coefficients: CSE then shares those coefficients, which
-    cuts the operation count by ~20% (N=4) to ~40% (N=8) over plain CSE."""
+def _collect_reference(expr, state_symbols):
+    """What :func:`_collect` computes, by SymPy's own collect (slow: its pattern
+    matching was 90% of the emission time at N = 8).  Kept for the test that
+    checks the two agree expression for expression."""
     return sp.collect(sp.expand(expr), state_symbols, sp.factor_terms)
+
+
+def _collect(expr, state_symbols):
+    """Group each expression by the state (sin/cos, speeds, loads) so that the
+    coefficients are mostly parameter-only: CSE then shares those coefficients,
+    which cuts the operation count by ~20% (N=4) to ~40% (N=8) over plain CSE.
+
+    This is ``sp.collect(sp.expand(expr), state_symbols, sp.factor_terms)``,
+    computed directly and giving the identical expression (the emitted code
+    does not change; tests/test_derivation.py checks the two).  For an
+    expanded sum, SymPy's collect keys each term by the power of the *first*
+    symbol of ``state_symbols`` (in list order) that the term contains, sums
+    the rest of each term under its key, applies factor_terms to each sum, and
+    leaves terms without any of the symbols in one sum under the key 1.  An
+    expression that is not a sum comes back unchanged.
+    """
+    e = sp.expand(expr)
+    if not e.is_Add:
+        return e
+    rank = {s: k for k, s in enumerate(state_symbols)}
+    groups: dict = {}
+    disliked = []
+    for term in e.args:
+        factors = sp.Mul.make_args(term)
+        best, where = None, None
+        for j, f in enumerate(factors):
+            base = f.base if f.is_Pow else f
+            k = rank.get(base)
+            if k is not None and (best is None or k < best):
+                best, where = k, j
+        if where is None:
+            disliked.append(term)
+            continue
+        key = factors[where]
+        rest = sp.Mul(*(f for j, f in enumerate(factors) if j != where))
+        groups.setdefault(key, []).append(rest)
+    collected = {k: sp.Add(*v) for k, v in groups.items()}
+    if disliked:
+        collected[sp.S.One] = sp.Add(*disliked)
+    return sp.Add(*[k * sp.factor_terms(v) for k, v in collected.items()])
 
 
 def _cse(exprs):
@@ -100,7 +148,7 @@ class _Function:
         self.ops = 0
 
     def render(self, plain: _Plain) -> str:
-        exprs = [_collect(e, plain.state_symbols) for _, e in self.outputs]
+        exprs = [plain.collected(e) for _, e in self.outputs]
         replacements, reduced, self.ops = _cse(exprs)
         used = set()
         for _, v in replacements:
@@ -288,6 +336,37 @@ void mass_forcing_sc(const double* sc, const double* u, const double* p, const d
     )
     stats = {f.name: f.ops for f in funcs}
     return {f"{ns}.hpp": header, f"{ns}.cpp": source}, stats
+
+
+def emit_abi(n_links: int, out_rel: str) -> dict[str, str]:
+    """{linksN_abi.cpp: text}: the model's C ABI entry point (robodolphin/model_abi.h).
+
+    A separate file, so the compiled-in models (generated/linksN: the .hpp and
+    .cpp that emit_model writes) are unchanged: robodolphin.models compiles it
+    beside them into a model library built at run time.
+    """
+    ns = f"links{n_links}"
+    text = f"""{_banner(n_links, out_rel)}// The C ABI table of this model, for a model library loaded by the core.
+#include "robodolphin/model_abi.h"
+#include "{ns}.hpp"
+
+namespace {{
+
+namespace g = robodolphin::generated::{ns};
+
+const rd_model_abi kTable = {{
+    RD_MODEL_ABI_VERSION, static_cast<int>(sizeof(rd_model_abi)),
+    g::kLinks, g::kCoords, g::kParams, g::kLoads, g::kPoints,
+    g::kDefinitionSha256, g::kParamNames, g::kLoadNames, g::kPointNames,
+    &g::mass_matrix, &g::forcing, &g::forcing_velocity, &g::positions, &g::velocities,
+    &g::kinematics_sc, &g::mass_forcing_sc,
+}};
+
+}}  // namespace
+
+extern "C" __attribute__((visibility("default"))) const rd_model_abi* RD_MODEL_ENTRY(void) {{ return &kTable; }}
+"""
+    return {f"{ns}_abi.cpp": text}
 
 
 def write_model(n_links: int, out_dir, out_rel: str | None = None):

@@ -297,6 +297,23 @@ def test_fused_kernels_equal_the_separate_functions(core, n):
         np.testing.assert_allclose(F, g.forcing(q, u, p, loads), rtol=1e-12, atol=1e-12)
 
 
+@pytest.mark.parametrize("n", (2, 4, 5))
+def test_fast_collect_is_sympys_collect(n):
+    """The emitter's _collect builds exactly the expression that
+    sp.collect(sp.expand(e), state, sp.factor_terms) builds (same tree, so the
+    emitted code is the same), for every M, F and point expression."""
+    from derive import emit
+
+    model = model_of(n)
+    plain = emit._Plain(model)
+    exprs = list(model.mass_matrix.applyfunc(plain)) + list(model.forcing.applyfunc(plain))
+    exprs += [plain(v) for pos, vel in model.points.values() for v in (*pos, *vel)]
+    for e in exprs:
+        fast = emit._collect(e, plain.state_symbols)
+        ref = emit._collect_reference(e, plain.state_symbols)
+        assert sp.srepr(fast) == sp.srepr(ref), e
+
+
 def test_definition_hash_and_names():
     for n in NS:
         assert definition_hash(n) == hashlib.sha256(model_definition(n).encode()).hexdigest()

@@ -10,17 +10,20 @@ Public API::
 """
 
 from . import _core
+from . import models
 from ._version import __version__
 from .config import ConfigError, apply_overrides, default_config, load_config
 from .config import gait as config_gait
 from .config import robot as config_robot
 from .gait import FourierGait, WaveParams, fit_gait
+from .models import ModelBuildError
 from .sim import SimulationError, SimulationResult, simulate
 
 
 def model(links: int = 4):
-    """The compiled generated model of a chain with `links` links."""
-    return _core.generated_model(links)
+    """The generated model of a chain with `links` links (built and cached on first use
+    when the package has no compiled-in model for it; see robodolphin.models)."""
+    return models.model(links)
 
 
 def available_models() -> list[int]:
@@ -28,7 +31,7 @@ def available_models() -> list[int]:
 
 
 __all__ = [
-    "ConfigError", "FourierGait", "SimulationError", "SimulationResult", "WaveParams",
+    "ConfigError", "FourierGait", "ModelBuildError", "SimulationError", "SimulationResult", "WaveParams",
     "apply_overrides", "available_models", "config_gait", "config_robot", "default_config",
     "fit_gait", "load_config", "model", "simulate", "__version__",
 ]

@@ -6,7 +6,9 @@ key).  Unknown sections and keys are refused with a :class:`ConfigError`
 naming them; physical ranges are checked where the values are used (the C++
 ``Robot`` and the gait's ``WaveParams``), whose messages name the field too.
 This module also builds what a configuration describes: the immutable C++
-``Robot`` (:func:`robot`) and the fitted gait (:func:`base_gait`, :func:`gait`).
+``Robot`` (:func:`robot`; a link count without a compiled-in model is built or
+loaded from the cache by :mod:`robodolphin.models` first) and the fitted gait
+(:func:`base_gait`, :func:`gait`).
 """
 
 from __future__ import annotations
@@ -20,6 +22,8 @@ from importlib import resources
 from typing import Any, Iterable
 
 from . import _core
+from . import models as _models
+from .derive.definition import MAX_LINKS
 from .gait import _checks
 from .gait.profile import FourierGait, fit_gait
 from .gait.wave import WaveParams
@@ -161,6 +165,8 @@ def validate(cfg: dict) -> None:
     n = len(_numbers("robot.mass", r["mass"], None))
     if n < 2:
         raise ConfigError(f"robot.mass: the chain needs at least 2 links, got {n}")
+    if n > MAX_LINKS:
+        raise ConfigError(f"robot.mass: the chain has at most {MAX_LINKS} links (the derivation's limit), got {n}")
     for k in _ROBOT_KEYS:
         _numbers(f"robot.{k}", r[k], n)
     h = cfg["hydro"]
@@ -193,8 +199,16 @@ def validate(cfg: dict) -> None:
 
 
 def robot(cfg: dict) -> "_core.Robot":
-    """The immutable C++ robot of a configuration (validated, errors name the field)."""
+    """The immutable C++ robot of a configuration (validated, errors name the field).
+
+    A link count with no compiled-in model is built (first use) or loaded from
+    the cache (robodolphin.models.ensure; progress on stderr), so every caller,
+    sweeps and Dask workers included, gets it the same way.
+    """
     validate(cfg)
+    n = len(cfg["robot"]["mass"])
+    if n not in _core.available_models():
+        _models.ensure(n)
     rp = _core.RobotParams()
     for k in _ROBOT_KEYS:
         setattr(rp, k, [float(v) for v in cfg["robot"][k]])

@@ -35,6 +35,34 @@ void check_scalar(double x, const char* name, const char* range, bool ok) {
   if (!std::isfinite(x) || !ok) refuse(name, range, x);
 }
 
+// The per-link quantities a Robot supplies to a model, by the prefix of the
+// model's parameter names (m3 is the mass of link 3).  A derivation that adds a
+// per-link parameter needs only a new row here and the field that holds it.
+struct PerLink {
+  const char* prefix;
+  std::vector<double> RobotParams::*field;
+};
+constexpr PerLink kPerLink[] = {
+    {"m", &RobotParams::mass},         {"L", &RobotParams::length},       {"I", &RobotParams::inertia},
+    {"c", &RobotParams::mass_centre}, {"h", &RobotParams::hydro_centre},
+};
+
+double param_value(const RobotParams& r, const std::string& name, int links) {
+  std::size_t cut = name.find_first_of("0123456789");
+  const std::string prefix = name.substr(0, cut);
+  int link = 0;
+  if (cut != std::string::npos && name.find_first_not_of("0123456789", cut) == std::string::npos)
+    link = std::stoi(name.substr(cut));
+  std::string known;
+  for (const auto& q : kPerLink) {
+    known += (known.empty() ? "" : ", ") + std::string(q.prefix);
+    if (prefix == q.prefix && link >= 1 && link <= links) return (r.*q.field)[link - 1];
+  }
+  throw std::invalid_argument("the " + std::to_string(links) + "-link model needs parameter '" + name +
+                              "', which Robot does not supply (it supplies, per link i = 1.." +
+                              std::to_string(links) + ": " + known + ")");
+}
+
 }  // namespace
 
 RobotParams paper_robot_params() {
@@ -50,6 +78,15 @@ HydroParams paper_hydro_params() {
 }
 
 Robot::Robot(RobotParams robot, HydroParams hydro) : robot_(std::move(robot)), hydro_(std::move(hydro)) {
+  init(nullptr);
+}
+
+Robot::Robot(RobotParams robot, HydroParams hydro, const GeneratedModel& model)
+    : robot_(std::move(robot)), hydro_(std::move(hydro)) {
+  init(&model);
+}
+
+void Robot::init(const GeneratedModel* model) {
   const std::size_t n = robot_.mass.size();
   if (n < 2) throw std::invalid_argument("robot.mass: links must be >= 2, got " + std::to_string(n));
   check_vector(robot_.mass, "robot.mass", n, false, false);
@@ -73,12 +110,15 @@ Robot::Robot(RobotParams robot, HydroParams hydro) : robot_(std::move(robot)), h
   check_scalar(h.d, "hydro.d", "finite", true);
 
   links_ = static_cast<int>(n);
-  model_ = &generated_model(links_);
-  p_.reserve(5 * n);
+  if (model != nullptr && model->links != links_)
+    throw std::invalid_argument("the model has " + std::to_string(model->links) + " links, robot.mass gives " +
+                                std::to_string(links_));
+  model_ = model != nullptr ? model : &generated_model(links_);
+  p_.clear();
+  p_.reserve(model_->params);
+  for (int k = 0; k < model_->params; ++k) p_.push_back(param_value(robot_, model_->param_names[k], links_));
   total_mass_ = total_length_ = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    p_.insert(p_.end(), {robot_.mass[i], robot_.length[i], robot_.inertia[i], robot_.mass_centre[i],
-                         robot_.hydro_centre[i]});
     total_mass_ += robot_.mass[i];
     total_length_ += robot_.length[i];
   }

@@ -45,13 +45,18 @@ HydroParams paper_hydro_params();
 class Robot {
  public:
   // Throws std::invalid_argument naming the offending field and its valid range.
+  // The model is generated_model(links) unless one is given (it must have as
+  // many links as the robot; a loaded model library outlives every Robot).
   Robot(RobotParams robot, HydroParams hydro);
+  Robot(RobotParams robot, HydroParams hydro, const GeneratedModel& model);
 
   int links() const { return links_; }
   const GeneratedModel& model() const { return *model_; }
   const RobotParams& robot() const { return robot_; }
   const HydroParams& hydro() const { return hydro_; }
-  // Flat parameter vector in the generated code's order (m, L, I, c, h per link).
+  // Flat parameter vector in the model's param_names order: each name is a
+  // per-link quantity and a 1-based link index (m3 = robot.mass[2]); see
+  // params.cpp for the quantities a Robot supplies.
   const std::vector<double>& p() const { return p_; }
   double total_mass() const { return total_mass_; }
   double total_length() const { return total_length_; }
@@ -59,6 +64,8 @@ class Robot {
   double lift_slope() const { return lift_slope_; }
 
  private:
+  void init(const GeneratedModel* model);
+
   RobotParams robot_;
   HydroParams hydro_;
   int links_;
