@@ -170,3 +170,47 @@ def joint_angles(gait, modified=None, *, ax=None):
     ax_.grid(True, alpha=0.3)
     ax_.legend(loc="best", fontsize=8)
     return _finish(fig, ax is None)
+
+
+def links_study(rows: Sequence[dict], tolerance: float = 0.02, *, ax=None):
+    """The links study against N (robodolphin.links_study): steady speed with the band of
+    +-``tolerance`` around the longest chain's, cost of transport and mean power, torque
+    amplitudes, wave-fit residual.  ``ax``: four axes (the figure's 2 x 2 by default)."""
+    if ax is None:
+        fig = new_figure(9.0, 6.4)
+        axes = [fig.add_subplot(2, 2, k) for k in range(1, 5)]
+    else:
+        axes = list(ax)
+        fig = axes[0].figure
+    n = [r["links"] for r in rows]
+    a1, a2, a3, a4 = axes
+    v = [r["steady_speed"] for r in rows]
+    ref = v[-1]
+    if np.isfinite(ref):
+        a1.axhspan(ref * (1 - tolerance), ref * (1 + tolerance), color="0.85",
+                   label=f"within {tolerance:.0%} of N = {n[-1]}")
+    a1.plot(n, v, "o-", label="steady")
+    a1.plot(n, [r["mean_speed_from_rest"] for r in rows], "s--", ms=4, label="mean from rest")
+    a1.set_ylabel("speed (m/s)")
+    a1.legend(fontsize=7)
+    a1.set_title("speed")
+    a2.plot(n, [r["cost_of_transport"] for r in rows], "o-", color="C2", label="cost of transport")
+    a2.set_ylabel("cost of transport")
+    twin = a2.twinx()
+    twin.plot(n, [r["mean_power_w"] for r in rows], "s--", ms=4, color="C3", label="mean power")
+    twin.set_ylabel("mean joint power (W)")
+    a2.legend(handles=a2.get_lines() + twin.get_lines(), fontsize=7)
+    a2.set_title("power")
+    a3.plot(n, [r["tau1_amplitude"] for r in rows], "o-", label="tau1 (root joint)")
+    a3.plot(n, [r["fluke_joint_torque_amplitude"] for r in rows], "s--", ms=4, label="tau(N-1) (fluke joint)")
+    a3.set_ylabel("torque amplitude (N m)")
+    a3.legend(fontsize=7)
+    a3.set_title("joint torques")
+    a4.semilogy(n, [max(r["wave_fit_residual_m"] * 1e3, 1e-9) for r in rows], "o-", color="C4")
+    a4.set_ylabel("tail: largest wave-to-chain distance (mm)")
+    a4.set_title("wave fit")
+    for a in axes:
+        a.set_xlabel("links N")
+        a.set_xticks(n)
+        a.grid(True, alpha=0.3)
+    return _finish(fig, ax is None)

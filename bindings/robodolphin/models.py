@@ -392,14 +392,14 @@ def model(links: int):
 def cached() -> list[dict]:
     """Every library in the cache: links, key, path, size, whether it is intact, when it was built."""
     out = []
-    for entry in sorted(models_dir().glob("links*-*")):
+    for entry in models_dir().glob("links*-*"):
         if not entry.is_dir():
             continue
         try:
             links = int(entry.name[len("links"):].split("-", 1)[0])
             meta = json.loads((entry / SIDECAR).read_text())
         except (ValueError, OSError):
-            out.append({"path": str(entry), "intact": False})
+            out.append({"path": str(entry), "intact": False, "problem": "no readable model.json"})
             continue
         lib, why = _check(entry, links, meta.get("key"))
         out.append({
@@ -408,7 +408,7 @@ def cached() -> list[dict]:
             "built": meta.get("built"), "compiler": meta.get("fields", {}).get("compiler_version"),
             "timings": meta.get("timings"),
         })
-    return out
+    return sorted(out, key=lambda e: (e.get("links", 0), e["path"]))
 
 
 def clean() -> int:

@@ -2,7 +2,10 @@
 
 Baseline gait, the k_s = 1 and k_s = 0.5 pi / b sweeps with their refined
 optima, the k_s study, the figures equivalent to the paper's Figs. 3-9 and
-``report.md`` with this project's numbers beside the paper's.  Sweeps are
+``report.md`` with this project's numbers beside the paper's; beyond the
+paper, the links study (:mod:`robodolphin.links_study`, Fig. 10): link counts
+without a compiled-in model are built on first use, and skipped with a note
+when this machine has no C++ compiler.  Sweeps are
 stored under the output directory and resume when the command is rerun.
 """
 
@@ -16,6 +19,7 @@ import numpy as np
 
 from . import config as _config
 from . import figures
+from . import links_study
 from . import study
 from . import sweep as _sweep
 from .gait.export import gait_summary
@@ -42,6 +46,8 @@ GRIDS = {
     "default": (11, 46, 17, 6, 6, 19),
     "full": (21, 181, 33, 8, 9, 37),
 }
+# Link counts of the links study: quick needs only the compiled-in models.
+LINKS = {"quick": (2, 3, 4), "default": tuple(range(2, 9)), "full": tuple(range(2, 13))}
 
 
 def _intervals(psi, speed):
@@ -73,10 +79,12 @@ def _save(fig, out: str, name: str) -> str:
 
 
 def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: int = 1,
-        progress: bool = True, argv=None) -> dict:
+        progress: bool = True, argv=None, links=None) -> dict:
+    """``links``: the links study's link counts (default :data:`LINKS` of the grid size)."""
     t_start = time.perf_counter()
     os.makedirs(out, exist_ok=True)
-    kc1, pc, kcm, nks, kks, pks = GRIDS["quick" if quick else "full" if full else "default"]
+    size = "quick" if quick else "full" if full else "default"
+    kc1, pc, kcm, nks, kks, pks = GRIDS[size]
     settings = _sweep.settings_from_config(cfg, "steady")
     base = _config.base_gait(cfg)
     gsum = gait_summary(base)
@@ -142,6 +150,14 @@ def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: i
     sens = study.sensitivity(cfg)
     sens_time = time.perf_counter() - t0
 
+    # Beyond the paper: how many links (Fig. 10).
+    t0 = time.perf_counter()
+    usable, skipped = links_study.buildable(LINKS[size] if links is None else links, progress)
+    lrows = links_study.run(cfg, usable, jobs=jobs, progress=progress) if usable else []
+    if lrows:
+        files["fig10_links_study"] = _save(figures.links_study(lrows), out, "fig10_links_study")
+    links_time = time.perf_counter() - t0
+
     bls, bes = bl["summary"], best["summary"]
     n_points = len(rows1) + len(rowsm)
     summary = {
@@ -162,9 +178,12 @@ def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: i
         "ksmax_optimum": {k: optm[k] for k in ("k_amp", "psi_deg", "speed", "grid_best", "evaluations")},
         "ks_study": ks_rows,
         "sensitivity": sens,
+        "links_study": {"rows": lrows, "enough_links": links_study.enough_links(lrows) if lrows else None,
+                        "tolerance": links_study.TOLERANCE, "skipped": {str(k): v for k, v in skipped.items()}},
         "grid": {"k_s=1": [kc1, pc], "k_s=max": [kcm, pc], "ks_study": [nks, kks, pks]},
         "timing_s": {"baseline": baseline_time, "sweep_ks1": sweep1_time, "sweep_ksmax": sweepm_time,
-                     "ks_study": ks_time, "sensitivity": sens_time, "total": time.perf_counter() - t_start,
+                     "ks_study": ks_time, "sensitivity": sens_time,
+                     "links_study": links_time, "total": time.perf_counter() - t_start,
                      "per_sweep_point": (sweep1_time + sweepm_time) / max(1, n_points)},
         "jobs": jobs,
         "files": files,
@@ -184,6 +203,23 @@ def sens_sentence(rows) -> str:
     inside = "contains" if lo <= p <= hi else "does not contain"
     return (f"Varying one unstated value at a time over the range below moves the baseline steady speed "
             f"between {lo:.3f} and {hi:.3f} m/s, a range that {inside} the paper's {p} m/s.")
+
+
+def links_markdown(ls: dict) -> list[str]:
+    """The links study's section of report.md."""
+    lines = ["## How many links? (beyond the paper)", "",
+             "The same body wave (k_amp = 1, psi = 0) on chains of N links with the paper robot's head, fluke,",
+             "total length and mass (the `init --like paper` rule: the 0.20 m tail cut into N - 2 equal",
+             "segments; N = 2 joins tail and fluke), each with its own wave fit (`fig10_links_study.png`).", ""]
+    rows = ls["rows"]
+    if rows:
+        lines += [links_study.answer(rows, ls["tolerance"]), "", *links_study.markdown_table(rows)]
+    else:
+        lines.append("No link count could be simulated.")
+    if ls["skipped"]:
+        first = next(iter(ls["skipped"].values()))
+        lines += ["", f"Skipped N = {', '.join(ls['skipped'])}: {first}"]
+    return lines
 
 
 def markdown(s: dict) -> str:
@@ -237,6 +273,8 @@ def markdown(s: dict) -> str:
         *[f"| `{r['key']}` | {r['value']:g} | {_fmt(r['steady_speed'], 4)} | {_fmt(r['torque_amplitude'])} |"
           for r in s["sensitivity"]],
         "",
+        *links_markdown(s["links_study"]),
+        "",
         "## Figures",
         "",
         "| paper | file |",
@@ -248,6 +286,7 @@ def markdown(s: dict) -> str:
         "| Fig. 7 (joint torques over a period) | `fig7_torques.png` |",
         "| Fig. 8 (speed map, k_s = 0.5 pi / b) | `fig8_speed_map_ksmax.png` |",
         "| Fig. 9 (k_s study) | `fig9_ks_study.png` |",
+        "| beyond the paper: the links study | `fig10_links_study.png` |",
         "",
         "## Why the numbers differ from the paper's",
         "",
@@ -266,7 +305,8 @@ def markdown(s: dict) -> str:
         "  transient too, which is why the two differ.",
         "",
         f"Run time: {t['total']:.1f} s on {s['jobs']} thread(s) (baseline {t['baseline']:.1f} s, k_s = 1 sweep "
-        f"{t['sweep_ks1']:.1f} s, k_s = max sweep {t['sweep_ksmax']:.1f} s, k_s study {t['ks_study']:.1f} s; "
+        f"{t['sweep_ks1']:.1f} s, k_s = max sweep {t['sweep_ksmax']:.1f} s, k_s study {t['ks_study']:.1f} s, "
+        f"links study {t['links_study']:.1f} s; "
         f"{t['per_sweep_point'] * 1e3:.1f} ms per sweep point with both objectives).",
         "",
     ]

@@ -15,7 +15,7 @@ import sys
 import warnings
 from typing import Sequence
 
-from . import model, run, studies
+from . import model, robots, run, studies
 from .common import EXIT_USAGE
 
 
@@ -30,6 +30,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_parsers(sub)
     studies.add_parsers(sub)
     model.add_parsers(sub)
+    robots.add_parsers(sub)
     return parser
 
 

@@ -10,6 +10,7 @@ import numpy as np
 
 from .. import config as _config
 from .. import figures
+from .. import links_study
 from .. import report
 from .. import study
 from .. import sweep as _sweep
@@ -117,8 +118,9 @@ def cmd_ks_study(args, argv) -> int:
 def cmd_report(args, argv) -> int:
     cfg = load(args)
     out = out_dir(args, "results")
+    links = links_study.parse_links(args.links) if args.links else None
     s = report.run(cfg, out, quick=args.quick, full=args.full, jobs=args.jobs,
-                   progress=not args.no_progress, argv=argv)
+                   progress=not args.no_progress, argv=argv, links=links)
     emit(args, s, report.summary_lines(s, out))
     return 0
 
@@ -149,4 +151,6 @@ def add_parsers(sub) -> None:
     size.add_argument("--full", action="store_true", help="the paper's full grids (slower)")
     p.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
     p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--links", metavar="START:STOP", default=None,
+                   help="the links study's link counts (default 2:4 with --quick, 2:8, 2:12 with --full)")
     p.set_defaults(func=cmd_report)

@@ -176,3 +176,27 @@ def sample_gait(robot_lengths: Sequence[float] = DEFAULT_ROBOT_LENGTHS,
         a.flags.writeable = False
     return GaitSamples(t=t, theta=theta, beta=beta, s=S, points=pts, omega=wave.omega,
                        lengths=lengths, body_length=rw.body_length, wave=wave)
+
+
+def chain_deviation(samples: GaitSamples, points_per_link: int = 64) -> np.ndarray:
+    """The wave-fit residual of a link-based fit, per link: the largest distance (m) between
+    the body wave and link i over the fitted instants, shape (N,).
+
+    The chain's points lie on the curve by construction; between them each link is a chord,
+    and this is the largest distance from the curve to its chord (the sagitta), sampled at
+    ``points_per_link`` points along each link.  It shrinks as the links get shorter.
+    """
+    rw = RobotWave(samples.wave, samples.body_length)
+    n = len(samples.lengths)
+    worst = np.zeros(n)
+    frac = np.linspace(0.0, 1.0, points_per_link + 1)
+    for m, t in enumerate(samples.t):
+        s, pts = samples.s[m], samples.points[m]
+        for i in range(n):
+            q = s[i] + frac * (s[i + 1] - s[i])
+            px, py = -q, rw.y(q, float(t))
+            (ax, ay), (bx, by) = pts[i], pts[i + 1]
+            dx, dy = bx - ax, by - ay
+            dist = np.abs(dx * (py - ay) - dy * (px - ax)) / math.hypot(dx, dy)
+            worst[i] = max(worst[i], float(dist.max()))
+    return worst

@@ -1,0 +1,125 @@
+"""``init``, ``models`` and ``links-study``: robots of any link count and their compiled models."""
+
+from __future__ import annotations
+
+import os
+
+from .. import _core
+from .. import config as _config
+from .. import figures
+from .. import links_study
+from .. import models as _models
+from .. import robots
+from ..derive.definition import MAX_LINKS, MIN_LINKS
+from ..provenance import provenance
+from ..writers import write_csv, write_json
+from .common import add_common, emit, load, out_dir
+
+
+def cmd_init(args, argv) -> int:
+    links = robots.check_links(args.links)
+    cfg = robots.write(args.out, links, args.like, force=args.force)
+    r = cfg["robot"]
+    s = {"file": os.path.abspath(args.out), "links": links, "like": args.like,
+         "total_length_m": sum(r["length"]), "total_mass_kg": sum(r["mass"]),
+         "rule": robots.rule_text(links)}
+    emit(args, s, [
+        f"init: {links}-link robot like the {args.like} robot -> {args.out}",
+        f"  {robots.rule_text(links)}; total length {s['total_length_m']:.4g} m, mass {s['total_mass_kg']:.5g} kg",
+        f"  next: edit it, then `robodolphin simulate --config {args.out}`",
+    ])
+    return 0
+
+
+def _build_line(b: "_models.ModelBuild") -> str:
+    t = b.timings
+    if b.source == "compiled-in":
+        return f"{b.links} links: compiled into the package"
+    if b.compiled:
+        return (f"{b.links} links: built ({b.reason}) in {t.get('total_s', 0):.1f} s (derive {t['derive_s']:.1f} s, "
+                f"emit {t['emit_s']:.1f} s, compile {t['compile_s']:.1f} s) -> {b.path}")
+    return f"{b.links} links: loaded from the cache in {t.get('total_s', t.get('load_s', 0)) * 1e3:.1f} ms ({b.path})"
+
+
+def cmd_models(args, argv) -> int:
+    if args.action == "list":
+        entries = _models.cached()
+        s = {"compiled_in": list(_core.compiled_models()), "cache": str(_models.models_dir()),
+             "cached": entries}
+        lines = [f"compiled in: {', '.join(map(str, s['compiled_in']))} links",
+                 f"cache: {s['cache']}" + ("" if entries else " (empty)")]
+        for e in entries:
+            state = "ok" if e.get("intact") else f"BROKEN ({e.get('problem')}; rebuilt on next use)"
+            lines.append(f"  {e.get('links', '?')} links  {state}  {e.get('size') or 0:>8} bytes  "
+                         f"{e.get('built') or ''}  {e['path']}")
+        emit(args, s, lines)
+        return 0
+    if args.action == "build":
+        if args.links is None:
+            raise _config.ConfigError(f"models build needs --links N (N in [{MIN_LINKS}, {MAX_LINKS}])")
+        links = robots.check_links(args.links)
+        b = _models.library(links, force=args.force, progress=not args.json)
+        s = {**b.as_dict(), "compiled_in": links in _core.compiled_models()}
+        line = _build_line(b)
+        if s["compiled_in"]:
+            line += f" (the package's compiled-in {links}-link model is the one simulations use)"
+        emit(args, s, [line])
+        return 0
+    n = _models.clean()
+    emit(args, {"removed": n, "cache": str(_models.models_dir())},
+         [f"models clean: removed {n} cached model(s) from {_models.models_dir()}"])
+    return 0
+
+
+def cmd_links_study(args, argv) -> int:
+    cfg = load(args)
+    links = links_study.parse_links(args.links)
+    if args.periods is not None and not (0 < args.periods <= 1e5):
+        raise _config.ConfigError(f"--periods must be in (0, 1e5], got {args.periods}")
+    rows = links_study.run(cfg, links, k_amp=args.k_amp, psi_deg=args.psi_deg, periods=args.periods,
+                           jobs=args.jobs, progress=not args.json)
+    enough = links_study.enough_links(rows)
+    out = out_dir(args)
+    if out:
+        write_csv(os.path.join(out, "links_study.csv"), links_study.COLUMNS, links_study.table_rows(rows))
+        figures.save(figures.links_study(rows), os.path.join(out, "links_study.png"))
+        write_json(os.path.join(out, "links_study.json"), {"rows": rows, "enough_links": enough,
+                                                           "tolerance": links_study.TOLERANCE,
+                                                           "provenance": provenance(cfg, argv)})
+    s = {"rows": rows, "enough_links": enough, "tolerance": links_study.TOLERANCE}
+    lines = [f"links-study: k_amp={args.k_amp:g} psi={args.psi_deg:g} deg, chains like the paper robot"]
+    lines += ["   N  steady m/s  ratio   power W   CoT     tau1 N m  tau(N-1) N m  tail wave-fit residual mm"]
+    lines += [f"  {r['links']:2d}  {r['steady_speed']:10.5f}  {r['speed_ratio']:.4f}  {r['mean_power_w']:7.3f}  "
+              f"{r['cost_of_transport']:.4f}  {r['tau1_amplitude']:8.4f}  {r['fluke_joint_torque_amplitude']:12.4f}  "
+              f"{r['wave_fit_residual_m'] * 1e3:8.3f}" for r in rows]
+    lines.append("  " + links_study.answer(rows) + (f" Wrote {out}." if out else ""))
+    emit(args, s, lines)
+    return 0
+
+
+def add_parsers(sub) -> None:
+    p = sub.add_parser("init", help="write a complete, commented configuration for an N-link robot")
+    p.add_argument("--links", type=int, required=True, help=f"number of links N ({MIN_LINKS}..{MAX_LINKS})")
+    p.add_argument("--like", choices=robots.LIKES, default="paper",
+                   help="keep this robot's head, total length and mass (default: paper)")
+    p.add_argument("--out", metavar="FILE", required=True, help="the TOML file to write, e.g. robot.toml")
+    p.add_argument("--force", action="store_true", help="overwrite an existing file")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON on stdout")
+    p.set_defaults(func=cmd_init)
+
+    p = sub.add_parser("models", help="the compiled models: list the cache, build one, clean the cache")
+    p.add_argument("action", choices=("list", "build", "clean"), help="list | build --links N | clean")
+    p.add_argument("--links", type=int, default=None, help="build: the link count")
+    p.add_argument("--force", action="store_true", help="build: rebuild even when cached")
+    p.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
+    p.set_defaults(func=cmd_models)
+
+    p = sub.add_parser("links-study", help="the same body wave on chains of N links (beyond the paper)")
+    add_common(p)
+    p.add_argument("--links", metavar="START:STOP", default="2:10",
+                   help="link counts, inclusive (default 2:10), or a list like 2,4,8")
+    p.add_argument("--k-amp", type=float, default=1.0, help="fluke amplitude factor (default 1)")
+    p.add_argument("--psi-deg", type=float, default=0.0, help="fluke phase advance, degrees (default 0)")
+    p.add_argument("--periods", type=float, default=None, help="from-rest run length (default sim.periods)")
+    p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="threads")
+    p.set_defaults(func=cmd_links_study)

@@ -1,0 +1,238 @@
+"""N-link robots: the ``--like paper`` rule and the commented configuration file (``robodolphin init``).
+
+The rule (``like_paper``), for N = 2..12 links, keeps the paper robot's head,
+its total length (0.68 m) and its total mass (7.8835 kg):
+
+* N >= 3: link 1 is the paper's head and link N the paper's fluke, unchanged.
+  The paper's tail (links 2..3: two equal segments, 0.20 m and 0.169 kg in
+  all) is cut into N - 2 equal segments.  Each is the paper's tail segment
+  scaled by s = 2 / (N - 2) along the body: length, mass and plate area
+  scale with s, the inertia with s^3 (I ~ m L^2, the paper's shape kept),
+  c = h = 0.5 and C_N = 1.28 stay.  N = 4 is the paper's robot exactly.
+* N = 2: the tail and the fluke are one rigid link (0.32 m, 0.6535 kg): its
+  mass centre and inertia are those of the pieces (parallel axes), its
+  hydrodynamic centre is the fluke's quarter chord (the fluke force acts
+  there) and its area and C_N are the fluke's.  The tail's plate drag is
+  lost: in the model the last link carries only the fluke force.
+
+Everything else (hydrodynamics, body wave, gait fit, integration) is the
+given configuration's (the paper preset by default).  :func:`toml_text`
+writes a complete configuration with every per-link value on its own line and
+its unit in a comment; the file loads with ``--config`` unchanged.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from typing import Any
+
+from . import config as _config
+from .derive.definition import MAX_LINKS, MIN_LINKS
+from .writers import atomic_open
+
+LIKES = ("paper",)
+
+# [robot] keys: (symbol, unit, what it is).
+_ROBOT_DOC = {
+    "mass": ("m_i", "kg", "link mass"),
+    "length": ("L_i", "m", "link length"),
+    "inertia": ("I_zz,i", "kg m^2", "moment of inertia about the link's mass centre"),
+    "area": ("A_i", "m^2", "head: normal-drag area; tail: plate area; fluke: planform area"),
+    "mass_centre": ("c_i", "fraction of L_i", "G_i = J_{i-1} - c_i L_i e_i (head: unused, G_1 = O_1)"),
+    "hydro_centre": ("h_i", "fraction of L_i", "H_i = J_{i-1} - h_i L_i e_i, where the link's load acts "
+                                               "(head: unused, H_1 = O_1)"),
+}
+_C_N_DOC = ("C_N,i", "dimensionless", "normal-force coefficient: head (sphere), tail plates, fluke plate above stall")
+_SCALAR_DOC = {
+    "hydro": {
+        "rho": "water density, kg/m^3",
+        "head_axial_area": "A_11, head frontal area, m^2",
+        "C_D1": "head axial drag coefficient (bullet), dimensionless",
+        "AR": "fluke aspect ratio, dimensionless",
+        "e": "Oswald efficiency, in (0, 1] (assumed)",
+        "C_Dx": "fluke profile drag coefficient, dimensionless (assumed)",
+        "alpha_stall_deg": "stall angle, degrees (assumed)",
+        "plate_model": '"paper": |F| = q A C_N; "sin": |F| = q A C_N |sin alpha|',
+        "g": "gravity, m/s^2",
+        "d": "head centre of buoyancy above its mass centre, m (assumed)",
+        "head_drag": "head axial and normal drag on/off",
+        "tail_drag": "tail plate drag on/off",
+        "fluke_force": "fluke lift / plate force on/off",
+        "buoyancy": "head buoyancy moment on/off",
+    },
+    "wave": {
+        "U": "dolphin swimming speed, m/s",
+        "hn_over_ht": "nose amplitude / tail amplitude, in (0, 2)",
+        "b0": "wave-speed growth along the body, 1/m",
+        "gamma": "envelope exponent",
+        "ht_over_L": "tail amplitude / body length",
+        "Cn_over_U": "wave speed at the nose / U",
+        "f": "tail-beat frequency, Hz",
+        "L": "dolphin body length, m",
+    },
+    "gait": {
+        "samples": "M instants per period for the link-based fit",
+        "harmonics": "Fourier harmonics kept in each joint profile (< samples / 2)",
+        "k_amp": "fluke amplitude factor, >= 0",
+        "psi_deg": "fluke phase advance, degrees",
+    },
+    "sim": {
+        "periods": "from-rest run length, gait periods",
+        "samples_per_period": "output samples per period",
+        "rtol": "CVODE relative tolerance",
+        "atol": "CVODE absolute tolerance",
+        "integrator": '"cvode" or "rk4"',
+        "rk4_steps_per_period": "fixed steps per period of the rk4 reference",
+    },
+}
+_SECTION_DOC = {
+    "hydro": "hydrodynamics (docs/model.md §5)",
+    "wave": "Romanenko's body wave, Tursiops truncatus (docs/model.md §7)",
+    "gait": "the gait fitted to the wave",
+    "sim": "integration settings",
+}
+
+
+def check_links(links: Any) -> int:
+    if isinstance(links, bool) or not isinstance(links, int) or not MIN_LINKS <= links <= MAX_LINKS:
+        raise _config.ConfigError(f"--links must be an integer in [{MIN_LINKS}, {MAX_LINKS}], got {links!r}")
+    return links
+
+
+def _paper_pieces() -> tuple[dict, list[dict], dict, dict]:
+    """The paper robot as (head, tail segments, fluke, C_N by role), each piece a dict of its per-link values."""
+    cfg = _config.default_config()
+    r, cn = cfg["robot"], cfg["hydro"]["C_N"]
+    pieces = [{k: r[k][i] for k in _ROBOT_DOC} for i in range(len(r["mass"]))]
+    return pieces[0], pieces[1:-1], pieces[-1], {"head": cn[0], "tail": cn[1], "fluke": cn[-1]}
+
+
+def like_paper(links: int) -> dict[str, list[float]]:
+    """The ``[robot]`` arrays and ``C_N`` of an N-link robot by the module's rule."""
+    n = check_links(links)
+    head, tail, fluke, cn = _paper_pieces()
+    if n >= 3:
+        seg = tail[0]
+        if any(t != seg for t in tail):  # pragma: no cover - the paper's tail segments are equal
+            raise ValueError("the --like paper rule needs equal tail segments")
+        s = len(tail) / (n - 2)
+        part = dict(seg, mass=seg["mass"] * s, length=seg["length"] * s, area=seg["area"] * s,
+                    inertia=seg["inertia"] * s ** 3)
+        chain = [head] + [part] * (n - 2) + [fluke]
+        c_n = [cn["head"]] + [cn["tail"]] * (n - 2) + [cn["fluke"]]
+    else:
+        # One rigid link from J1: the tail segments, then the fluke.
+        pieces, x0, xs = tail + [fluke], 0.0, []
+        for p in pieces:
+            xs.append(x0 + p["mass_centre"] * p["length"])
+            x0 += p["length"]
+        m = sum(p["mass"] for p in pieces)
+        g = sum(p["mass"] * x for p, x in zip(pieces, xs)) / m
+        inertia = sum(p["inertia"] + p["mass"] * (x - g) ** 2 for p, x in zip(pieces, xs))
+        h = (x0 - fluke["length"] + fluke["hydro_centre"] * fluke["length"]) / x0
+        chain = [head, {"mass": m, "length": x0, "inertia": inertia, "area": fluke["area"],
+                        "mass_centre": g / x0, "hydro_centre": h}]
+        c_n = [cn["head"], cn["fluke"]]
+    out = {k: [float(p[k]) for p in chain] for k in _ROBOT_DOC}
+    out["C_N"] = [float(v) for v in c_n]
+    return out
+
+
+def config_like(cfg: dict | None, links: int, like: str = "paper") -> dict:
+    """``cfg`` (default: the paper preset) with its robot replaced by the ``like`` rule's N-link robot."""
+    if like not in LIKES:
+        raise _config.ConfigError(f"--like must be one of {', '.join(LIKES)}, got {like!r}")
+    out = _config.default_config() if cfg is None else {k: dict(v) for k, v in cfg.items()}
+    values = like_paper(links)
+    for k in _ROBOT_DOC:
+        out["robot"][k] = values[k]
+    out["hydro"]["C_N"] = values["C_N"]
+    _config.validate(out)
+    return out
+
+
+def role(i: int, n: int) -> str:
+    """What link i (1-based) of an n-link chain is."""
+    if i == 1:
+        return "head"
+    if i == n:
+        return "fluke" if n > 2 else "tail and fluke (one link)"
+    return f"tail segment {i - 1} of {n - 2}"
+
+
+def _num(x: Any) -> str:
+    if isinstance(x, bool):
+        return "true" if x else "false"
+    if isinstance(x, int):
+        return str(x)
+    if isinstance(x, float):
+        if not math.isfinite(x):
+            raise ValueError(f"cannot write {x!r} to TOML")
+        return repr(float(f"{x:.12g}"))
+    if isinstance(x, str):
+        return '"' + x.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    raise ValueError(f"cannot write {x!r} to TOML")
+
+
+def _array(key: str, values, symbol: str, unit: str, what: str) -> list[str]:
+    n = len(values)
+    lines = [f"{key} = [  # {symbol}, {unit}: {what}"]
+    for i, v in enumerate(values, start=1):
+        item = f"  {_num(v)},"
+        lines.append(f"{item:<24}  # link {i}, {role(i, n)}: {unit}")
+    lines.append("]")
+    return lines
+
+
+def toml_text(cfg: dict, title: str) -> str:
+    """A complete configuration as commented TOML (loads back to the same values, to 12 digits)."""
+    r = cfg["robot"]
+    n = len(r["mass"])
+    total_l, total_m = sum(r["length"]), sum(r["mass"])
+    lines = [
+        f"# robodolphin configuration: {title}.",
+        f"# {n} links, total length {total_l:.6g} m, total mass {total_m:.6g} kg. Arrays run over the links:",
+        "# [head, tail segments..., fluke]; every per-link value has its unit in a comment.",
+        "# Run it with `robodolphin simulate --config FILE` (or sweep, report, ...); a link count the",
+        "# package has no compiled-in model for is derived and compiled on first use and cached",
+        "# (`robodolphin models list`). Every key is documented in docs/model.md.",
+        "",
+        "[robot]",
+    ]
+    for k, (symbol, unit, what) in _ROBOT_DOC.items():
+        lines += _array(k, r[k], symbol, unit, what)
+    for section in ("hydro", "wave", "gait", "sim"):
+        lines += ["", f"[{section}]  # {_SECTION_DOC[section]}"]
+        for k, v in cfg[section].items():
+            if section == "hydro" and k == "C_N":
+                lines += _array("C_N", v, *_C_N_DOC)
+                continue
+            item = f"{k} = {_num(v)}"
+            doc = _SCALAR_DOC[section].get(k, "")
+            lines.append(f"{item:<24}  # {doc}" if doc else item)
+    return "\n".join(lines) + "\n"
+
+
+def rule_text(links: int) -> str:
+    """One line on how the ``--like paper`` robot of ``links`` links was made."""
+    if links == 2:
+        return "the paper robot's head, then its tail and fluke as one rigid link (robodolphin.robots)"
+    if links == 4:
+        return "the paper robot itself (Shen et al. 2012, Table 1)"
+    return (f"the paper robot's head and fluke, its 0.20 m tail cut into {links - 2} equal segments "
+            "(robodolphin.robots)")
+
+
+def write(path: str | os.PathLike, links: int, like: str = "paper", *, cfg: dict | None = None,
+          force: bool = False) -> dict:
+    """Write the N-link configuration to ``path``; returns the configuration as it loads back."""
+    path = os.fspath(path)
+    if os.path.exists(path) and not force:
+        raise _config.ConfigError(f"--out {path} exists; pass --force to overwrite it")
+    c = config_like(cfg, links, like)
+    text = toml_text(c, f"a {links}-link robot like the paper's: {rule_text(links)}")
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    with atomic_open(path) as fh:
+        fh.write(text)
+    return _config.load_config(path)
