@@ -1,8 +1,24 @@
 """Fixtures shared by the test modules."""
 
+import os
+
 import pytest
 
 from robodolphin import gait
+
+
+@pytest.fixture(scope="session", autouse=True)
+def model_cache(tmp_path_factory):
+    """One model-library cache for the whole session (robodolphin.models): every test, and every
+    command it runs, builds a runtime model at most once, and nothing goes to the user's cache."""
+    path = tmp_path_factory.mktemp("model-cache")
+    old = os.environ.get("ROBODOLPHIN_CACHE_DIR")
+    os.environ["ROBODOLPHIN_CACHE_DIR"] = str(path)
+    yield path
+    if old is None:
+        os.environ.pop("ROBODOLPHIN_CACHE_DIR", None)
+    else:
+        os.environ["ROBODOLPHIN_CACHE_DIR"] = old
 
 
 @pytest.fixture(scope="session")

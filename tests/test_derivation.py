@@ -379,8 +379,10 @@ def test_generated_model_rejects_wrong_sizes(core):
         g.mass_matrix(np.zeros(6), p[:-1])
     with pytest.raises(ValueError):
         g.forcing(np.zeros(6), np.zeros(6), p, np.zeros(14))
-    with pytest.raises(ValueError):
-        core.generated_model(5)
+    missing = sorted(set(range(2, MAX_LINKS + 1)) - set(core.available_models()))
+    if missing:  # models built at run time (tests/test_runtime_models.py) may be loaded already
+        with pytest.raises(ValueError, match="has no generated model"):
+            core.generated_model(missing[-1])
 
 
 # --------------------------------------------------------------------------
@@ -776,9 +778,11 @@ def test_robot_refuses_fewer_than_two_links_and_mismatched_lists(core):
         expect = "robot.length" if f == "mass" else f"robot.{f}"
         with pytest.raises(ValueError, match=rf"{expect} must have one entry per link"):
             core.Robot(rp, core.paper_hydro_params())
-    rp, hp = _chain(core, 5)
-    with pytest.raises(ValueError, match=r"links = 5 has no generated model"):
-        core.Robot(rp, hp)
+    missing = sorted(set(range(2, MAX_LINKS + 1)) - set(core.available_models()))
+    if missing:  # the core alone does not build a model (robodolphin.config.robot does)
+        rp, hp = _chain(core, missing[-1])
+        with pytest.raises(ValueError, match=rf"links = {missing[-1]} has no generated model"):
+            core.Robot(rp, hp)
 
 
 @pytest.mark.parametrize("bad", [1, 0, -3, 1.5, 4.0, "4", None, MAX_LINKS + 1])

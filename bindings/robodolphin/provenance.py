@@ -46,9 +46,12 @@ def git_revision() -> str:
 
 
 def build_info() -> dict:
-    """The compiled core: SUNDIALS version, compiler, and each compiled model's definition hash."""
+    """The compiled core: SUNDIALS version, compiler, each model's definition hash, the runtime-built ones' libraries."""
     info = dict(_core.build_info())
     info["models"] = {str(n): _core.generated_model(n).definition_hash for n in _core.available_models()}
+    # Models built at run time (robodolphin.models): the library each was loaded from.
+    info["runtime_models"] = {str(n): _core.generated_model(n).origin for n in _core.available_models()
+                              if n not in _core.compiled_models()}
     return info
 
 
@@ -57,6 +60,12 @@ def provenance(cfg: dict | None, argv: Sequence[str] | None) -> dict:
     import scipy
     import sympy
 
+    model = None
+    if cfg is not None:
+        n = len(cfg.get("robot", {}).get("mass", []))
+        if n in _core.available_models():  # the model this configuration runs on, where it came from
+            g = _core.generated_model(n)
+            model = {"links": n, "definition_hash": g.definition_hash, "origin": g.origin}
     return {
         "robodolphin": __version__,
         "numpy": np.__version__,
@@ -65,6 +74,7 @@ def provenance(cfg: dict | None, argv: Sequence[str] | None) -> dict:
         "python": sys.version.split()[0],
         "git_revision": git_revision(),
         "core": build_info(),
+        "model": model,
         "command": ["robodolphin", *(argv if argv is not None else sys.argv[1:])],
         "date": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
         "config": cfg,

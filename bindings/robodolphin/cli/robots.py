@@ -58,7 +58,7 @@ def cmd_models(args, argv) -> int:
         if args.links is None:
             raise _config.ConfigError(f"models build needs --links N (N in [{MIN_LINKS}, {MAX_LINKS}])")
         links = robots.check_links(args.links)
-        b = _models.library(links, force=args.force, progress=not args.json)
+        b = _models.library(links, force=args.force, progress=True)  # stderr: --json output stays clean
         s = {**b.as_dict(), "compiled_in": links in _core.compiled_models()}
         line = _build_line(b)
         if s["compiled_in"]:
@@ -77,7 +77,7 @@ def cmd_links_study(args, argv) -> int:
     if args.periods is not None and not (0 < args.periods <= 1e5):
         raise _config.ConfigError(f"--periods must be in (0, 1e5], got {args.periods}")
     rows = links_study.run(cfg, links, k_amp=args.k_amp, psi_deg=args.psi_deg, periods=args.periods,
-                           jobs=args.jobs, progress=not args.json)
+                           jobs=args.jobs, progress=True)
     enough = links_study.enough_links(rows)
     out = out_dir(args)
     if out:

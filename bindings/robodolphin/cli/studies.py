@@ -22,6 +22,7 @@ from .common import add_common, add_ranges, emit, load, out_dir
 def _sweep_rows(args, cfg, argv, k_vals, p_vals, out, label="sweep", stats=None):
     settings = _sweep.settings_from_config(cfg, args.objective, both=not args.only_objective, chunk=args.chunk)
     pts = _sweep.grid_points(k_vals, p_vals)
+    _config.robot(cfg)  # builds or loads a runtime model first, so the provenance names its library
     meta = {"provenance": provenance(cfg, argv), "k_amp": list(k_vals), "psi_deg": list(p_vals)}
     rows = _sweep.run_sweep(
         cfg, pts, settings, jobs=args.jobs, out_dir=out,
