@@ -17,6 +17,9 @@ Sections (benchmarks/sections/, one module each; see benchmarks/README.md):
      C++ core on the same 60-period run: wall times, ratio, agreement
   h  MuJoCo stepping a comparable 4-link planar chain with its fluid model
      (if the `mujoco` package is importable; otherwise the quoted figure)
+  i  models compiled at run time: derive + emit + compile and the cache load
+     per N, the RHS per N, and a runtime-built 4-link model against the
+     compiled-in one
 
 Writes OUT/YYYY-MM-DD.json, OUT/YYYY-MM-DD.md and OUT/latest.json. Nothing
 here fails on slowness; a section that raises is recorded with its error and

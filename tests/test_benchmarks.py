@@ -22,7 +22,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 import numpy_reference as nr  # noqa: E402
 
 SECTIONS = ("a_rhs", "b_simulate", "c_sweep_point", "d_full_map", "e_threads", "f_derivation",
-            "g_numpy_reference", "h_mujoco")
+            "g_numpy_reference", "h_mujoco", "i_runtime_models")
 
 
 def test_numpy_baseline_matches_core_on_fitted_gait():
@@ -112,5 +112,11 @@ def test_benchmark_quick_smoke(tmp_path):
         assert h["measured"] is False
     else:
         assert h["measured"] is True and math.isfinite(h["python_loop_ms_per_simulated_second"])
+    i = secs["i_runtime_models"]
+    assert set(i["per_N"]) == {"5"}
+    five = i["per_N"]["5"]
+    assert five["compile_s"] > 0 and five["derive_s"] > 0 and five["load_compiled"] is False
+    assert five["cache_load_s"] < five["build_total_s"] and five["rhs_ns_median"] > 0
+    assert i["versus_4"]["bit_identical_q"] is True and i["versus_4"]["ratio"] > 0
     md = dated[0].with_suffix(".md").read_text()
     assert "QUICK" in md and "| g |" in md
