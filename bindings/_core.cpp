@@ -297,6 +297,7 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("tail_drag", &HydroParams::tail_drag)
       .def_readwrite("fluke_force", &HydroParams::fluke_force)
       .def_readwrite("buoyancy", &HydroParams::buoyancy);
+  m.def("validate_robot", &validate, py::arg("robot"), py::arg("hydro"));
   m.def("paper_robot_params", &paper_robot_params);
   m.def("paper_hydro_params", &paper_hydro_params);
 

@@ -131,6 +131,21 @@ def test_installed_package_end_to_end_without_a_source_tree(tmp_path):
         assert doc["provenance"]["model"]["origin"].endswith(f"librd_links{n}.so")
 
 
+def test_report_quick_on_a_five_link_robot(tmp_path):
+    cfg = tmp_path / "r5.toml"
+    robots.write(cfg, 5)
+    out = tmp_path / "rep"
+    run_ok(["report", "--quick", "--config", cfg, "--set", "sim.periods=5", "--links", "4:5", "--jobs", "2",
+            "--no-progress", "--out", out])
+    doc = json.loads((out / "report.json").read_text())
+    assert len(doc["baseline"]["torque_amplitude"]) == 4 and math.isfinite(doc["baseline"]["steady_speed"])
+    assert [r["links"] for r in doc["links_study"]["rows"]] == [4, 5]
+    assert doc["provenance"]["model"]["links"] == 5
+    md = (out / "report.md").read_text()
+    assert "## How many links?" in md and "| 5 |" in md
+    assert all(is_png(out / f) for f in ("fig6_tracks.png", "fig7_torques.png", "fig10_links_study.png"))
+
+
 def test_links_study_command(tmp_path):
     out = tmp_path / "ls"
     s = run_json(["links-study", "--links", "2:5", "--set", "sim.periods=10", "--jobs", "2", "--out", out])

@@ -107,6 +107,15 @@ def test_robot_fills_p_by_the_models_parameter_names(built):
         assert value == cfg["robot"][keys[name[0]]][int(name[1:]) - 1], name
 
 
+def test_bad_values_are_refused_before_a_model_is_built(tmp_path, monkeypatch):
+    monkeypatch.setenv(models.CACHE_ENV, str(tmp_path / "cache"))
+    cfg = like_paper(7)
+    cfg["robot"]["mass"][3] = -1.0
+    with pytest.raises(rd.ConfigError, match=r"robot\.mass\[3\] must be > 0"):
+        rd.config_robot(cfg)
+    assert not (tmp_path / "cache").exists()
+
+
 # --------------------------------------------------------------------------
 # 2. N = 6 physics, with the tolerances of tests/test_simulator.py
 # --------------------------------------------------------------------------

@@ -206,9 +206,6 @@ def robot(cfg: dict) -> "_core.Robot":
     sweeps and Dask workers included, gets it the same way.
     """
     validate(cfg)
-    n = len(cfg["robot"]["mass"])
-    if n not in _core.available_models():
-        _models.ensure(n)
     rp = _core.RobotParams()
     for k in _ROBOT_KEYS:
         setattr(rp, k, [float(v) for v in cfg["robot"][k]])
@@ -222,10 +219,14 @@ def robot(cfg: dict) -> "_core.Robot":
         else:
             setattr(hp, k, h[k])
     try:
-        return _core.Robot(rp, hp)
+        _core.validate_robot(rp, hp)  # bad values are refused before any model is built
     except ValueError as e:
         msg = str(e).replace("hydro.alpha_stall (rad)", "hydro.alpha_stall_deg (as radians)")
         raise ConfigError(msg) from None
+    n = len(rp.mass)
+    if n not in _core.available_models():
+        _models.ensure(n)
+    return _core.Robot(rp, hp)
 
 
 def base_gait(cfg: dict) -> FourierGait:

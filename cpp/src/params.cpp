@@ -86,18 +86,18 @@ Robot::Robot(RobotParams robot, HydroParams hydro, const GeneratedModel& model)
   init(&model);
 }
 
-void Robot::init(const GeneratedModel* model) {
-  const std::size_t n = robot_.mass.size();
+void validate(const RobotParams& robot, const HydroParams& hydro) {
+  const std::size_t n = robot.mass.size();
   if (n < 2) throw std::invalid_argument("robot.mass: links must be >= 2, got " + std::to_string(n));
-  check_vector(robot_.mass, "robot.mass", n, false, false);
-  check_vector(robot_.length, "robot.length", n, false, false);
-  check_vector(robot_.inertia, "robot.inertia", n, false, false);
-  check_vector(robot_.area, "robot.area", n, false, false);
+  check_vector(robot.mass, "robot.mass", n, false, false);
+  check_vector(robot.length, "robot.length", n, false, false);
+  check_vector(robot.inertia, "robot.inertia", n, false, false);
+  check_vector(robot.area, "robot.area", n, false, false);
   // The head's fractions are placeholders (G_1 = H_1 = O_1) but must still be sane.
-  check_vector(robot_.mass_centre, "robot.mass_centre", n, true, true);
-  check_vector(robot_.hydro_centre, "robot.hydro_centre", n, true, true);
-  check_vector(hydro_.C_N, "hydro.C_N", n, true, false);
-  const HydroParams& h = hydro_;
+  check_vector(robot.mass_centre, "robot.mass_centre", n, true, true);
+  check_vector(robot.hydro_centre, "robot.hydro_centre", n, true, true);
+  check_vector(hydro.C_N, "hydro.C_N", n, true, false);
+  const HydroParams& h = hydro;
   check_scalar(h.rho, "hydro.rho", "> 0", h.rho > 0);
   check_scalar(h.head_axial_area, "hydro.head_axial_area", ">= 0", h.head_axial_area >= 0);
   check_scalar(h.C_D1, "hydro.C_D1", ">= 0", h.C_D1 >= 0);
@@ -108,7 +108,11 @@ void Robot::init(const GeneratedModel* model) {
                h.alpha_stall > 0 && h.alpha_stall < M_PI / 2);
   check_scalar(h.g, "hydro.g", ">= 0", h.g >= 0);
   check_scalar(h.d, "hydro.d", "finite", true);
+}
 
+void Robot::init(const GeneratedModel* model) {
+  validate(robot_, hydro_);
+  const std::size_t n = robot_.mass.size();
   links_ = static_cast<int>(n);
   if (model != nullptr && model->links != links_)
     throw std::invalid_argument("the model has " + std::to_string(model->links) + " links, robot.mass gives " +
@@ -122,7 +126,7 @@ void Robot::init(const GeneratedModel* model) {
     total_mass_ += robot_.mass[i];
     total_length_ += robot_.length[i];
   }
-  lift_slope_ = 2.0 * M_PI / (1.0 + 2.0 / h.AR);
+  lift_slope_ = 2.0 * M_PI / (1.0 + 2.0 / hydro_.AR);
 }
 
 Robot paper_robot() { return Robot(paper_robot_params(), paper_hydro_params()); }

@@ -42,6 +42,10 @@ struct HydroParams {
 RobotParams paper_robot_params();
 HydroParams paper_hydro_params();
 
+// The checks a Robot makes of its values (no model needed): throws
+// std::invalid_argument naming the offending field and its valid range.
+void validate(const RobotParams& robot, const HydroParams& hydro);
+
 class Robot {
  public:
   // Throws std::invalid_argument naming the offending field and its valid range.
