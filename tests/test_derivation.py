@@ -297,11 +297,12 @@ def test_fused_kernels_equal_the_separate_functions(core, n):
         np.testing.assert_allclose(F, g.forcing(q, u, p, loads), rtol=1e-12, atol=1e-12)
 
 
-@pytest.mark.parametrize("n", (2, 4, 5))
+@pytest.mark.parametrize("n", (5,))
 def test_fast_collect_is_sympys_collect(n):
     """The emitter's _collect builds exactly the expression that
     sp.collect(sp.expand(e), state, sp.factor_terms) builds (same tree, so the
-    emitted code is the same), for every M, F and point expression."""
+    emitted code is the same), for every M, F and point expression.  N = 2..4
+    are covered by the byte-for-byte regeneration above; N = 5 goes beyond."""
     from derive import emit
 
     model = model_of(n)

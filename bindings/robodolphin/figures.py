@@ -199,7 +199,7 @@ def links_study(rows: Sequence[dict], tolerance: float = 0.02, *, ax=None):
     twin = a2.twinx()
     twin.plot(n, [r["mean_power_w"] for r in rows], "s--", ms=4, color="C3", label="mean power")
     twin.set_ylabel("mean joint power (W)")
-    a2.legend(handles=a2.get_lines() + twin.get_lines(), fontsize=7)
+    a2.legend(handles=a2.get_lines() + twin.get_lines(), fontsize=7, loc="center right")
     a2.set_title("power")
     a3.plot(n, [r["tau1_amplitude"] for r in rows], "o-", label="tau1 (root joint)")
     a3.plot(n, [r["fluke_joint_torque_amplitude"] for r in rows], "s--", ms=4, label="tau(N-1) (fluke joint)")
