@@ -56,6 +56,14 @@ def test_init_of_four_links_is_the_paper_robot(tmp_path):
     assert cfg == rd.default_config()
 
 
+def test_more_than_twelve_links_is_refused():
+    over = [f"robot.{k}=[{', '.join(['0.5'] * 13)}]" for k in PER_LINK] + [f"hydro.C_N=[{', '.join(['1.0'] * 13)}]"]
+    with pytest.raises(rd.ConfigError, match="at most 12 links"):
+        rd.load_config(overrides=over)
+    p = run_cli(["models", "build"])
+    assert p.returncode == 2 and "--links" in p.stderr
+
+
 def test_two_link_rule_joins_tail_and_fluke():
     v = robots.like_paper(2)
     paper = rd.default_config()["robot"]
