@@ -297,6 +297,24 @@ def test_fused_kernels_equal_the_separate_functions(core, n):
         np.testing.assert_allclose(F, g.forcing(q, u, p, loads), rtol=1e-12, atol=1e-12)
 
 
+@pytest.mark.parametrize("n", (5,))
+def test_fast_collect_is_sympys_collect(n):
+    """The emitter's _collect builds exactly the expression that
+    sp.collect(sp.expand(e), state, sp.factor_terms) builds (same tree, so the
+    emitted code is the same), for every M, F and point expression.  N = 2..4
+    are covered by the byte-for-byte regeneration above; N = 5 goes beyond."""
+    from derive import emit
+
+    model = model_of(n)
+    plain = emit._Plain(model)
+    exprs = list(model.mass_matrix.applyfunc(plain)) + list(model.forcing.applyfunc(plain))
+    exprs += [plain(v) for pos, vel in model.points.values() for v in (*pos, *vel)]
+    for e in exprs:
+        fast = emit._collect(e, plain.state_symbols)
+        ref = emit._collect_reference(e, plain.state_symbols)
+        assert sp.srepr(fast) == sp.srepr(ref), e
+
+
 def test_definition_hash_and_names():
     for n in NS:
         assert definition_hash(n) == hashlib.sha256(model_definition(n).encode()).hexdigest()
@@ -362,8 +380,10 @@ def test_generated_model_rejects_wrong_sizes(core):
         g.mass_matrix(np.zeros(6), p[:-1])
     with pytest.raises(ValueError):
         g.forcing(np.zeros(6), np.zeros(6), p, np.zeros(14))
-    with pytest.raises(ValueError):
-        core.generated_model(5)
+    missing = sorted(set(range(2, MAX_LINKS + 1)) - set(core.available_models()))
+    if missing:  # models built at run time (tests/test_runtime_models.py) may be loaded already
+        with pytest.raises(ValueError, match="has no generated model"):
+            core.generated_model(missing[-1])
 
 
 # --------------------------------------------------------------------------
@@ -759,9 +779,11 @@ def test_robot_refuses_fewer_than_two_links_and_mismatched_lists(core):
         expect = "robot.length" if f == "mass" else f"robot.{f}"
         with pytest.raises(ValueError, match=rf"{expect} must have one entry per link"):
             core.Robot(rp, core.paper_hydro_params())
-    rp, hp = _chain(core, 5)
-    with pytest.raises(ValueError, match=r"links = 5 has no generated model"):
-        core.Robot(rp, hp)
+    missing = sorted(set(range(2, MAX_LINKS + 1)) - set(core.available_models()))
+    if missing:  # the core alone does not build a model (robodolphin.config.robot does)
+        rp, hp = _chain(core, missing[-1])
+        with pytest.raises(ValueError, match=rf"links = {missing[-1]} has no generated model"):
+            core.Robot(rp, hp)
 
 
 @pytest.mark.parametrize("bad", [1, 0, -3, 1.5, 4.0, "4", None, MAX_LINKS + 1])

@@ -6,7 +6,9 @@ key).  Unknown sections and keys are refused with a :class:`ConfigError`
 naming them; physical ranges are checked where the values are used (the C++
 ``Robot`` and the gait's ``WaveParams``), whose messages name the field too.
 This module also builds what a configuration describes: the immutable C++
-``Robot`` (:func:`robot`) and the fitted gait (:func:`base_gait`, :func:`gait`).
+``Robot`` (:func:`robot`; a link count without a compiled-in model is built or
+loaded from the cache by :mod:`robodolphin.models` first) and the fitted gait
+(:func:`base_gait`, :func:`gait`).
 """
 
 from __future__ import annotations
@@ -23,6 +25,8 @@ from typing import Any, Iterable
 import numpy as np
 
 from . import _core
+from . import models as _models
+from .derive.definition import MAX_LINKS
 from .gait import _checks
 from .gait.profile import FourierGait, fit_gait
 from .gait.wave import WaveParams
@@ -249,6 +253,8 @@ def validate(cfg: dict) -> None:
     n = len(_numbers("robot.mass", r["mass"], None))
     if n < 2:
         raise ConfigError(f"robot.mass: the chain needs at least 2 links, got {n}")
+    if n > MAX_LINKS:
+        raise ConfigError(f"robot.mass: the chain has at most {MAX_LINKS} links (the derivation's limit), got {n}")
     for k in _ROBOT_KEYS:
         _numbers(f"robot.{k}", r[k], n)
     _heights(r.get("height"), n)
@@ -288,7 +294,12 @@ def validate(cfg: dict) -> None:
 
 
 def robot(cfg: dict) -> "_core.Robot":
-    """The immutable C++ robot of a configuration (validated, errors name the field)."""
+    """The immutable C++ robot of a configuration (validated, errors name the field).
+
+    A link count with no compiled-in model is built (first use) or loaded from
+    the cache (robodolphin.models.ensure; progress on stderr), so every caller,
+    sweeps and Dask workers included, gets it the same way.
+    """
     validate(cfg)
     rp = _core.RobotParams()
     for k in _ROBOT_KEYS:
@@ -303,10 +314,14 @@ def robot(cfg: dict) -> "_core.Robot":
         else:
             setattr(hp, k, h[k])
     try:
-        return _core.Robot(rp, hp)
+        _core.validate_robot(rp, hp)  # bad values are refused before any model is built
     except ValueError as e:
         msg = str(e).replace("hydro.alpha_stall (rad)", "hydro.alpha_stall_deg (as radians)")
         raise ConfigError(msg) from None
+    n = len(rp.mass)
+    if n not in _core.available_models():
+        _models.ensure(n)
+    return _core.Robot(rp, hp)
 
 
 def fitted_gait(cfg: dict) -> FourierGait:

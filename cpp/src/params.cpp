@@ -35,6 +35,34 @@ void check_scalar(double x, const char* name, const char* range, bool ok) {
   if (!std::isfinite(x) || !ok) refuse(name, range, x);
 }
 
+// The per-link quantities a Robot supplies to a model, by the prefix of the
+// model's parameter names (m3 is the mass of link 3).  A derivation that adds a
+// per-link parameter needs only a new row here and the field that holds it.
+struct PerLink {
+  const char* prefix;
+  std::vector<double> RobotParams::*field;
+};
+constexpr PerLink kPerLink[] = {
+    {"m", &RobotParams::mass},         {"L", &RobotParams::length},       {"I", &RobotParams::inertia},
+    {"c", &RobotParams::mass_centre}, {"h", &RobotParams::hydro_centre},
+};
+
+double param_value(const RobotParams& r, const std::string& name, int links) {
+  std::size_t cut = name.find_first_of("0123456789");
+  const std::string prefix = name.substr(0, cut);
+  int link = 0;
+  if (cut != std::string::npos && name.find_first_not_of("0123456789", cut) == std::string::npos)
+    link = std::stoi(name.substr(cut));
+  std::string known;
+  for (const auto& q : kPerLink) {
+    known += (known.empty() ? "" : ", ") + std::string(q.prefix);
+    if (prefix == q.prefix && link >= 1 && link <= links) return (r.*q.field)[link - 1];
+  }
+  throw std::invalid_argument("the " + std::to_string(links) + "-link model needs parameter '" + name +
+                              "', which Robot does not supply (it supplies, per link i = 1.." +
+                              std::to_string(links) + ": " + known + ")");
+}
+
 }  // namespace
 
 RobotParams paper_robot_params() {
@@ -50,17 +78,26 @@ HydroParams paper_hydro_params() {
 }
 
 Robot::Robot(RobotParams robot, HydroParams hydro) : robot_(std::move(robot)), hydro_(std::move(hydro)) {
-  const std::size_t n = robot_.mass.size();
+  init(nullptr);
+}
+
+Robot::Robot(RobotParams robot, HydroParams hydro, const GeneratedModel& model)
+    : robot_(std::move(robot)), hydro_(std::move(hydro)) {
+  init(&model);
+}
+
+void validate(const RobotParams& robot, const HydroParams& hydro) {
+  const std::size_t n = robot.mass.size();
   if (n < 2) throw std::invalid_argument("robot.mass: links must be >= 2, got " + std::to_string(n));
-  check_vector(robot_.mass, "robot.mass", n, false, false);
-  check_vector(robot_.length, "robot.length", n, false, false);
-  check_vector(robot_.inertia, "robot.inertia", n, false, false);
-  check_vector(robot_.area, "robot.area", n, false, false);
+  check_vector(robot.mass, "robot.mass", n, false, false);
+  check_vector(robot.length, "robot.length", n, false, false);
+  check_vector(robot.inertia, "robot.inertia", n, false, false);
+  check_vector(robot.area, "robot.area", n, false, false);
   // The head's fractions are placeholders (G_1 = H_1 = O_1) but must still be sane.
-  check_vector(robot_.mass_centre, "robot.mass_centre", n, true, true);
-  check_vector(robot_.hydro_centre, "robot.hydro_centre", n, true, true);
-  check_vector(hydro_.C_N, "hydro.C_N", n, true, false);
-  const HydroParams& h = hydro_;
+  check_vector(robot.mass_centre, "robot.mass_centre", n, true, true);
+  check_vector(robot.hydro_centre, "robot.hydro_centre", n, true, true);
+  check_vector(hydro.C_N, "hydro.C_N", n, true, false);
+  const HydroParams& h = hydro;
   check_scalar(h.rho, "hydro.rho", "> 0", h.rho > 0);
   check_scalar(h.head_axial_area, "hydro.head_axial_area", ">= 0", h.head_axial_area >= 0);
   check_scalar(h.C_D1, "hydro.C_D1", ">= 0", h.C_D1 >= 0);
@@ -71,18 +108,25 @@ Robot::Robot(RobotParams robot, HydroParams hydro) : robot_(std::move(robot)), h
                h.alpha_stall > 0 && h.alpha_stall < M_PI / 2);
   check_scalar(h.g, "hydro.g", ">= 0", h.g >= 0);
   check_scalar(h.d, "hydro.d", "finite", true);
+}
 
+void Robot::init(const GeneratedModel* model) {
+  validate(robot_, hydro_);
+  const std::size_t n = robot_.mass.size();
   links_ = static_cast<int>(n);
-  model_ = &generated_model(links_);
-  p_.reserve(5 * n);
+  if (model != nullptr && model->links != links_)
+    throw std::invalid_argument("the model has " + std::to_string(model->links) + " links, robot.mass gives " +
+                                std::to_string(links_));
+  model_ = model != nullptr ? model : &generated_model(links_);
+  p_.clear();
+  p_.reserve(model_->params);
+  for (int k = 0; k < model_->params; ++k) p_.push_back(param_value(robot_, model_->param_names[k], links_));
   total_mass_ = total_length_ = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    p_.insert(p_.end(), {robot_.mass[i], robot_.length[i], robot_.inertia[i], robot_.mass_centre[i],
-                         robot_.hydro_centre[i]});
     total_mass_ += robot_.mass[i];
     total_length_ += robot_.length[i];
   }
-  lift_slope_ = 2.0 * M_PI / (1.0 + 2.0 / h.AR);
+  lift_slope_ = 2.0 * M_PI / (1.0 + 2.0 / hydro_.AR);
 }
 
 Robot paper_robot() { return Robot(paper_robot_params(), paper_hydro_params()); }

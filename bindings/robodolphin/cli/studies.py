@@ -13,6 +13,7 @@ from .. import config as _config
 from .. import figures
 from .. import gaitopt
 from .. import pareto
+from .. import links_study
 from .. import report
 from .. import study
 from .. import sweep as _sweep
@@ -26,6 +27,7 @@ def _sweep_rows(args, cfg, argv, grid_axes, out, label="sweep", stats=None):
     settings = _sweep.settings_from_config(cfg, args.objective, both=not args.only_objective, chunk=args.chunk)
     keys = [a.key for a in grid_axes]
     pts = vary.grid(grid_axes)
+    _config.robot(cfg)  # builds or loads a runtime model first, so the provenance names its library
     meta = {"provenance": provenance(cfg, argv), "axes": {a.key: list(a.values) for a in grid_axes}}
     stats = {} if stats is None else stats
     try:
@@ -234,8 +236,9 @@ def cmd_ks_study(args, argv) -> int:
 def cmd_report(args, argv) -> int:
     cfg = load(args)
     out = out_dir(args, "results")
+    links = links_study.parse_links(args.links) if args.links else None
     s = report.run(cfg, out, quick=args.quick, full=args.full, jobs=args.jobs,
-                   progress=not args.no_progress, argv=argv, formats=args.format)
+                   progress=not args.no_progress, argv=argv, formats=args.format, links=links)
     emit(args, s, report.summary_lines(s, out))
     return 0
 
@@ -294,5 +297,7 @@ def add_parsers(sub) -> None:
     size.add_argument("--full", action="store_true", help="the paper's full grids (slower)")
     p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="threads")
     p.add_argument("--no-progress", action="store_true", help="no progress bars on stderr")
+    p.add_argument("--links", metavar="START:STOP", default=None,
+                   help="the links study's link counts (default 2:4 with --quick, 2:8, 2:12 with --full)")
     add_format(p)
     p.set_defaults(func=cmd_report)
