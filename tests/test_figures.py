@@ -132,3 +132,46 @@ def test_pngs_are_written_at_the_style_dpi(tmp_path, default_gait):
     with Image.open(path) as im:
         w, _ = im.size
     assert w > 0.8 * fig.get_figwidth() * style.DPI
+
+
+def _dataset(keys, values):
+    from robodolphin import gridded, vary
+    from robodolphin.evaluate import columns
+
+    axes = [vary.Axis(k, tuple(v)) for k, v in zip(keys, values)]
+    rows = []
+    for p in vary.grid(axes):
+        v = 0.6 - 0.01 * sum(p)
+        row = {c: 0.0 for c in columns(3, keys)}
+        row.update(dict(zip(keys, p)), steady_speed=v, mean_speed_from_rest=0.5 * v, cost_of_transport=0.02 + 0.001 * p[0],
+                   status="newton", error="", tau1_amplitude=1.0, tau2_amplitude=0.7, tau3_amplitude=0.2)
+        rows.append(row)
+    return gridded.to_dataset(rows, keys, values, 3), rows
+
+
+def test_grid_map_of_any_two_keys_covers_the_grid():
+    ds, _ = _dataset(["robot.mass[3]", "hydro.C_Dx"], [[0.3, 0.5, 0.7], [0.0, 0.02, 0.04, 0.06]])
+    fig = figures.grid_map(ds, "steady_speed")
+    assert isinstance(fig, Figure)
+    ax = fig.axes[0]
+    assert ax.get_xlim() == (0.0, 0.06) and ax.get_ylim() == (0.3, 0.7)
+    assert "robot.mass[3] (kg)" in ax.get_ylabel()
+    host = figures.new_figure()
+    assert figures.grid_map(ds, "cost_of_transport", ax=host.add_subplot(111)) is host
+
+
+def test_grid_lines_and_pareto_front():
+    from robodolphin import pareto
+
+    ds, rows = _dataset(["hydro.alpha_stall_deg"], [[12.0, 15.0, 18.0]])
+    fig = figures.grid_lines(ds)
+    assert isinstance(fig, Figure) and len(fig.axes) == 3
+    np.testing.assert_array_equal(fig.axes[0].lines[0].get_xdata(), [12.0, 15.0, 18.0])
+    host = figures.new_figure()
+    axes = [host.add_subplot(3, 1, k) for k in (1, 2, 3)]
+    assert figures.grid_lines(ds, ax=axes) is host
+    front = pareto.front(rows)
+    fig = figures.pareto_front(rows, front, [{"label": "baseline", "steady_speed": 0.45, "cost_of_transport": 0.03}])
+    assert isinstance(fig, Figure)
+    line = fig.axes[0].lines[1]
+    np.testing.assert_array_equal(line.get_xdata(), [rows[i]["steady_speed"] for i in front])

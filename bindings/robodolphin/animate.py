@@ -28,7 +28,7 @@ import numpy as np
 
 from . import body as _body
 from . import style
-from .figures import robot_outline
+from .figures.robot import robot_outline
 from .progress import Progress
 
 FORMATS = ("mp4", "gif")

@@ -12,6 +12,7 @@ import numpy as np
 from .. import config as _config
 from .. import figures
 from .. import gaitopt
+from .. import gridded
 from .. import pareto
 from .. import links_study
 from .. import report
@@ -58,6 +59,19 @@ def _save_map(rows, objective, path, *args, formats=()) -> str | None:
     return figures.save(figures.speed_map(rows, objective, *args), path, formats)
 
 
+def _save_grid(rows, grid_axes, cfg, objective, path, formats=()) -> str | None:
+    """A 2-D grid of any keys as a map of the objective's variable, a 1-D grid as line plots."""
+    var = {"from-rest": "mean_speed_from_rest", "cost-of-transport": "cost_of_transport"}.get(objective,
+                                                                                               "steady_speed")
+    if not any(math.isfinite(r[var]) for r in rows):
+        print(f"notice: no point has a finite {var}; {os.path.basename(path)} not drawn", file=sys.stderr)
+        return None
+    ds = gridded.to_dataset(rows, [a.key for a in grid_axes], [a.values for a in grid_axes],
+                            len(cfg["robot"]["mass"]) - 1)
+    fig = figures.grid_map(ds, var) if len(grid_axes) == 2 else figures.grid_lines(ds)
+    return figures.save(fig, path, formats)
+
+
 def _best(rows, objective):
     finite = [r for r in rows if math.isfinite(_sweep.objective_value(r, objective))]
     return max(finite, key=lambda r: _sweep.objective_value(r, objective)) if finite else None
@@ -76,6 +90,8 @@ def cmd_sweep(args, argv) -> int:
     keys = [a.key for a in grid_axes]
     if out and keys == list(vary.FLUKE_KEYS):
         _save_map(rows, args.objective, os.path.join(out, "speed_map.png"), formats=args.format)
+    elif out and len(keys) <= 2:
+        _save_grid(rows, grid_axes, cfg, args.objective, os.path.join(out, "sweep.png"), args.format)
     s = {
         "points": len(rows), "failed": failed, "objective": args.objective, "wall_time_s": wall,
         "computed": stats.get("computed"), "resumed": stats.get("resumed"), "backend": args.backend,
@@ -195,6 +211,8 @@ def cmd_pareto(args, argv) -> int:
     if out:
         cols = _sweep.columns(len(cfg["robot"]["mass"]) - 1, keys)
         write_csv(os.path.join(out, "pareto.csv"), cols, ([cell(r[c]) for c in cols] for r in front_rows))
+        if idx:
+            figures.save(figures.pareto_front(rows, idx, reference), os.path.join(out, "pareto.png"), args.format)
         write_json(os.path.join(out, "pareto.json"), {**s, "provenance": provenance(cfg, argv)})
     lines = [f"pareto: {len(idx)} non-dominated of {s['candidates']} forward-swimming gaits ({len(rows)} points)"]
     lines += [f"  {r['steady_speed']:.4f} m/s, CoT {r['cost_of_transport']:.4f}: "
@@ -247,7 +265,8 @@ def add_parsers(sub) -> None:
     p = parser(sub, "sweep", "mean speeds over a (k_amp, psi) grid (resumable)",
                f"{_sweep.DB_NAME} (the results store: every finished point; rerunning resumes), its exports "
                "sweep.csv (one row per grid point), sweep.json (grid, settings, provenance) and sweep.nc "
-               "(the gridded results), and speed_map.png for a (k_amp, psi) grid (--format adds .svg/.pdf).")
+               "(the gridded results), summary.json, and speed_map.png for a (k_amp, psi) grid, sweep.png "
+               "(a map or line plots) for another 1-D or 2-D grid (--format adds .svg/.pdf).")
     add_common(p, out_required=True)
     add_ranges(p, "0:1:21", "0:180:181")
     add_format(p)
@@ -268,10 +287,11 @@ def add_parsers(sub) -> None:
     p.set_defaults(func=cmd_optimize)
 
     p = parser(sub, "pareto", "gaits not dominated in (steady speed, cost of transport) over a grid",
-               "with --out DIR: the grid's store and exports (as `sweep`), pareto.csv (the front's rows) and "
-               "pareto.json.")
+               "with --out DIR: the grid's store and exports (as `sweep`), pareto.csv (the front's rows), "
+               "pareto.json and pareto.png (--format adds .svg/.pdf).")
     add_common(p)
     add_ranges(p, "0:1:11", "0:180:19")
+    add_format(p)
     p.set_defaults(func=cmd_pareto)
 
     p = parser(sub, "ks-study", "optimized speed against the amplitude bound k_s (paper Fig. 9)",

@@ -1,11 +1,5 @@
-"""Figures of the study (the paper's Figs. 3-9) and drawings of the robot.
-
-Each function draws on ``ax`` when given (so a notebook can place and restyle
-it) or on a new figure, and returns the matplotlib ``Figure``; saving is the
-caller's (:func:`save`: PNG at a publishable dpi, plus SVG/PDF on request).
-Every figure is drawn inside the one style (:mod:`robodolphin.style`).  No
-pyplot: figures use the Agg canvas, so the global backend is left alone.
-"""
+"""The paper's figures: speed maps (Figs. 3, 8), speeds from rest (5), torques (7), the k_s study (9),
+joint angles (4)."""
 
 from __future__ import annotations
 
@@ -14,34 +8,10 @@ from typing import Sequence
 
 import numpy as np
 
-from . import body as _body
-from . import style
-from .style import new_figure, save, save_all, styled  # noqa: F401  (the figure API in one place)
+from .. import style
+from ..style import new_figure, styled
+from ._common import K_AMP, OBJECTIVE_LABEL, PSI, U1, U2, _axes, _edges
 
-# Axis labels: the symbol, what it is, the unit.
-U1 = r"$u_1$, forward speed $\dot x$ (m/s)"
-U2 = r"$u_2$, lateral speed $\dot y$ (m/s)"
-K_AMP = r"$k_{amp}$, fluke amplitude factor"
-PSI = r"$\psi$, fluke phase advance (deg)"
-OBJECTIVE_LABEL = {
-    "steady": r"steady-cycle mean $\bar u_1$ (m/s)",
-    "from-rest": r"mean $\bar u_1$ of the run from rest (m/s)",
-}
-
-
-def _axes(ax, w: float = 6.4, h: float = 3.8):
-    """(figure, axes): the given axes and its figure, or a new figure with one axes."""
-    if ax is not None:
-        return ax.figure, ax
-    fig = new_figure(w, h)
-    return fig, fig.add_subplot(111)
-
-
-def _edges(v: Sequence[float]) -> np.ndarray:
-    """Cell edges for centres ``v`` clipped to [v[0], v[-1]]: the map ends where the grid ends."""
-    v = np.asarray(v, dtype=float)
-    mid = 0.5 * (v[1:] + v[:-1])
-    return np.concatenate([[v[0]], mid, [v[-1]]])
 
 
 def _grid(rows: Sequence[dict], key: str):
@@ -141,104 +111,9 @@ def speeds_over_time(res, title: str = "", *, ax=None, steady_speed: float | Non
     return fig
 
 
-def _window(res, periods: float | None):
-    """Sample indices of the last ``periods`` periods (all samples without it)."""
-    t = res.t
-    if periods is None:
-        return np.arange(len(t))
-    t0 = t[-1] - periods * res.summary["period"]
-    return np.nonzero(t >= t0 - 1e-12)[0]
-
-
-@styled
-def tracks(res, links: int | None = None, title: str = "", *, ax=None, periods: float | None = None,
-           geometry: "_body.Geometry | None" = None):
-    """Tracks of the head's centre O1 and the fluke's quarter chord H_N (paper Fig. 6), equal axes.
-
-    ``periods``: only the last periods of the run; ``geometry``: also draw the
-    body at the last instant.
-    """
-    links = links or res.summary["links"]
-    fig, ax_ = _axes(ax, 6.4, 2.6)
-    idx = _window(res, periods)
-    o1 = res.point("O1")[idx]
-    hn = res.point(f"H{links}")[idx]
-    if geometry is not None:
-        robot_outline(ax_, res.positions[idx[-1]][list(geometry.chain)], geometry, alpha=0.8)
-    ax_.plot(o1[:, 0], o1[:, 1], lw=1.0, color=style.TRACK["head"], label="head centre", zorder=10)
-    ax_.plot(hn[:, 0], hn[:, 1], lw=1.0, color=style.TRACK["fluke"], label="fluke, quarter chord", zorder=10)
-    ax_.set_aspect("equal", adjustable="datalim")
-    ax_.set_xlabel("x (m)")
-    ax_.set_ylabel("y (m)")
-    ax_.legend(loc="upper left", ncol=2)
-    span = f"the last {periods:g} periods" if periods is not None else f"{res.t[-1] - res.t[0]:.3g} s"
-    ax_.set_title(title or f"tracks over {span} (equal axes)")
-    return fig
-
-
-def robot_outline(ax, chain_xy, geometry: "_body.Geometry", *, alpha: float | None = None, color=None,
-                  edge: str | None = None, zorder: float = 3.0):
-    """Draw the robot's body and fluke at one instant; returns the two patches (for animation).
-
-    ``chain_xy``: (N+1, 2) positions of nose, J1, ..., JN (``res.positions[i][list(geometry.chain)]``).
-    """
-    from matplotlib.patches import Polygon
-
-    outline, foil = _body.outline(np.asarray(chain_xy), geometry)
-    ec = edge or style.BODY["edge"]
-    b = Polygon(outline, closed=True, fc=color or style.BODY["fill"], ec=ec, lw=0.8, alpha=alpha, zorder=zorder)
-    f = Polygon(foil, closed=True, fc=color or style.BODY["fluke"], ec=ec, lw=0.8, alpha=alpha, zorder=zorder + 0.1)
-    ax.add_patch(b)
-    ax.add_patch(f)
-    return b, f
-
-
-@styled
-def snapshot_strip(res, geometry: "_body.Geometry", times: Sequence[float] | None = None, count: int = 6,
-                   title: str = "", *, ax=None):
-    """The body at several instants along its track, with the head and fluke tracks; equal axes.
-
-    ``times`` (s, inside the run): the instants; default ``count`` instants
-    evenly over the run.  Each outline is coloured by its time (colour bar) and
-    covers the earlier ones; the last is filled.
-    """
-    from matplotlib import colormaps
-    from matplotlib.cm import ScalarMappable
-    from matplotlib.colors import Normalize
-
-    t = res.t
-    times = np.linspace(t[0], t[-1], count) if times is None else np.asarray(times, dtype=float)
-    fig, ax_ = _axes(ax, 6.4, 2.2)
-    cmap = colormaps["viridis"]
-    norm = Normalize(0.0, max(float(times[-1] - times[0]), 1e-9))
-    sel = (t >= times[0] - 1e-9) & (t <= times[-1] + 1e-9)
-    o1, hn = res.point("O1")[sel], res.point(f"H{geometry.links}")[sel]
-    for i, ti in enumerate(times):
-        k = int(np.argmin(np.abs(t - ti)))
-        c = cmap(0.85 * norm(ti - times[0]))
-        last = i == len(times) - 1
-        b, f = robot_outline(ax_, res.positions[k][list(geometry.chain)], geometry, edge=c,
-                             color=style.BODY["fill"] if last else (1.0, 1.0, 1.0, 0.8), zorder=3 + 0.2 * i)
-        b.set_linewidth(1.1)
-        f.set_linewidth(1.1)
-        f.set_facecolor(style.BODY["fluke"] if last else (1.0, 1.0, 1.0, 0.8))
-    ax_.plot(o1[:, 0], o1[:, 1], lw=1.0, ls="--", color=style.TRACK["head"], label="head centre", zorder=10)
-    ax_.plot(hn[:, 0], hn[:, 1], lw=1.0, ls="--", color=style.TRACK["fluke"], label="fluke, quarter chord",
-             zorder=10)
-    ax_.set_aspect("equal", adjustable="datalim")
-    ax_.set_xlabel("x (m)")
-    ax_.set_ylabel("y (m)")
-    ax_.legend(loc="lower left", ncol=2)
-    from matplotlib.colors import ListedColormap
-
-    shown = ListedColormap(cmap(np.linspace(0.0, 0.85, 256)))
-    fig.colorbar(ScalarMappable(norm, shown), ax=ax_, label="t from the first outline (s)", shrink=0.8)
-    ax_.set_title(title or "the robot at several instants (equal axes)")
-    return fig
-
-
 def _same(a, b) -> bool:
-    (ta, xa), (tb, xb) = a, b
+    """Two (t, tau) curves that coincide (the torques; the times are each curve's own)."""
+    xa, xb = a[1], b[1]
     return np.shape(xa) == np.shape(xb) and np.allclose(xa, xb, rtol=1e-6, atol=1e-9)
 
 
@@ -339,48 +214,4 @@ def joint_angles(gait, modified=None, *, ax=None):
     ax_.set_ylabel(r"relative joint angle $\theta_i$ (deg)")
     ax_.set_title(f"Joint angles over one period (f = {gait.frequency:.3g} Hz)")
     ax_.legend(loc="best")
-    return fig
-
-
-@styled
-def links_study(rows: Sequence[dict], tolerance: float = 0.02, *, ax=None):
-    """The links study against N (robodolphin.links_study): steady speed with the band of
-    +-``tolerance`` around the longest chain's, cost of transport and mean power, torque
-    amplitudes, wave-fit residual.  ``ax``: four axes (the figure's 2 x 2 by default)."""
-    if ax is None:
-        fig = new_figure(8.0, 5.8)
-        axes = [fig.add_subplot(2, 2, k) for k in range(1, 5)]
-    else:
-        axes = list(ax)
-        fig = axes[0].figure
-    n = [r["links"] for r in rows]
-    a1, a2, a3, a4 = axes
-    v = [r["steady_speed"] for r in rows]
-    ref = v[-1]
-    if np.isfinite(ref):
-        a1.axhspan(ref * (1 - tolerance), ref * (1 + tolerance), color="0.85",
-                   label=f"within {tolerance:.0%} of N = {n[-1]}")
-    a1.plot(n, v, "o-", label="steady")
-    a1.plot(n, [r["mean_speed_from_rest"] for r in rows], "s--", ms=4, label="mean from rest")
-    a1.set_ylabel(r"$\bar u_1$ (m/s)")
-    a1.legend(fontsize=7.5)
-    a1.set_title("speed")
-    a2.plot(n, [r["cost_of_transport"] for r in rows], "o-", color="C2", label="cost of transport")
-    a2.set_ylabel("cost of transport")
-    twin = a2.twinx()
-    twin.plot(n, [r["mean_power_w"] for r in rows], "s--", ms=4, color="C3", label="mean power")
-    twin.set_ylabel("mean joint power (W)")
-    a2.legend(handles=a2.get_lines() + twin.get_lines(), fontsize=7.5, loc="center right")
-    a2.set_title("power")
-    a3.plot(n, [r["tau1_amplitude"] for r in rows], "o-", label=r"$\tau_1$ (root joint)")
-    a3.plot(n, [r["fluke_joint_torque_amplitude"] for r in rows], "s--", ms=4, label=r"$\tau_{N-1}$ (fluke joint)")
-    a3.set_ylabel("torque amplitude (N m)")
-    a3.legend(fontsize=7.5)
-    a3.set_title("joint torques")
-    a4.semilogy(n, [max(r["wave_fit_residual_m"] * 1e3, 1e-9) for r in rows], "o-", color="C4")
-    a4.set_ylabel("tail: largest wave-to-chain distance (mm)")
-    a4.set_title("wave fit")
-    for a in axes:
-        a.set_xlabel("links N")
-        a.set_xticks(n)
     return fig
