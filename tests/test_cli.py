@@ -183,13 +183,20 @@ def test_cli_report_quick(tmp_path):
     run_ok(["report", "--quick", *FAST, "--jobs", "2", "--no-progress", "--out", out])
     md = (out / "report.md").read_text()
     assert md.startswith("# ") and "k_s" in md
-    for n in range(3, 10):
+    for n in (*range(3, 10), 11):
         figs = sorted(out.glob(f"fig{n}_*.png"))
         assert figs, f"fig{n} missing"
         assert all(is_png(f) for f in figs)
     doc = json.loads((out / "report.json").read_text())
     assert math.isfinite(doc["baseline"]["steady_speed"])
     assert doc["ks1_optimum"]["speed"] >= doc["ks1_optimum"]["grid_best"]["speed"]
+    # The whole gait and the fluke alone, under the baseline's torques: neither loses to the baseline.
+    g = doc["gait_study"]
+    limits = list(g["limits"].values())
+    for name in ("fluke_only", "whole_gait"):
+        assert g[name]["steady_speed"] >= g["baseline"]["steady_speed"]
+        assert all(t <= lim for t, lim in zip(g[name]["torque_amplitude"], limits))
+    assert "## The whole gait against the fluke alone" in md and "## Speed against efficiency" in md
 
 
 # --------------------------------------------------------------------------

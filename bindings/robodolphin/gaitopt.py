@@ -84,8 +84,12 @@ def optimize_gait(
     out_dir: str | None = None,
     progress: bool = True,
     on_generation: Callable[[int, dict], None] | None = None,
+    seeds: Sequence[Sequence[float]] | None = None,
 ) -> dict:
     """The best feasible gait over the box of ``axes`` (see the module's description).
+
+    ``seeds``: the points evaluated first (values of the keys, inside the box);
+    default the grid of the axes' values.
 
     Returns ``point`` (key -> value), ``row`` (its sweep row), ``value`` (the
     objective, in its own sense: cost of transport minimized is reported as
@@ -124,8 +128,11 @@ def optimize_gait(
             return -objective_value(row, objective)
         return 1e6 * (1.0 + violation(row, max_torque))
 
-    # Seeds: the grid of the given values.
-    seeds = vary.grid(axes)
+    # Seeds: the grid of the given values, or the points given.
+    seeds = vary.grid(axes) if seeds is None else [tuple(float(v) for v in p) for p in seeds]
+    for p in seeds:
+        if len(p) != len(keys) or any(not lo_ <= v <= hi_ for v, lo_, hi_ in zip(p, lo, hi)):
+            raise _config.ConfigError(f"seed {p} is not a point of the box {dict(zip(keys, zip(lo, hi)))}")
     seed_rows = evaluate(seeds, "seed grid")
     ok = [(p, r) for p, r in zip(seeds, seed_rows) if feasible(r, objective, max_torque)]
     best_p, best_r = min(ok, key=lambda pr: score(pr[1])) if ok else (None, None)

@@ -21,6 +21,7 @@ from . import animate
 from . import body
 from . import config as _config
 from . import figures
+from . import gait_study
 from . import links_study
 from . import style
 from . import study
@@ -184,6 +185,14 @@ def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: i
     sens = study.sensitivity(cfg)
     sens_time = time.perf_counter() - t0
 
+    # Beyond the paper: the whole gait under the baseline's torques, and the Pareto front (Fig. 11).
+    phase("report: whole-gait optimization", progress)
+    t0 = time.perf_counter()
+    gsec = gait_study.run(cfg, ks_max, rows1 + rowsm, out, size, jobs, progress)
+    save(figures.pareto_front(rows1 + rowsm, gsec.pop("front_index"), study.reference_gaits(cfg),
+                              "the two speed maps: speed against cost of transport"), "fig11_pareto")
+    gait_time = time.perf_counter() - t0
+
     # Beyond the paper: how many links (Fig. 10).
     phase("report: links study", progress)
     t0 = time.perf_counter()
@@ -213,12 +222,13 @@ def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: i
         "ksmax_optimum": {k: optm[k] for k in ("k_amp", "psi_deg", "speed", "grid_best", "evaluations")},
         "ks_study": ks_rows,
         "sensitivity": sens,
+        "gait_study": gsec,
         "links_study": {"rows": lrows, "enough_links": links_study.enough_links(lrows) if lrows else None,
                         "tolerance": links_study.TOLERANCE, "skipped": {str(k): v for k, v in skipped.items()}},
         "grid": {"k_s=1": [kc1, pc], "k_s=max": [kcm, pc], "ks_study": [nks, kks, pks]},
         "timing_s": {"baseline": baseline_time, "sweep_ks1": sweep1_time, "sweep_ksmax": sweepm_time,
                      "ks_study": ks_time, "sensitivity": sens_time,
-                     "links_study": links_time, "total": time.perf_counter() - t_start,
+                     "links_study": links_time, "gait_study": gait_time, "total": time.perf_counter() - t_start,
                      "per_sweep_point": (sweep1_time + sweepm_time) / max(1, n_points)},
         "jobs": jobs,
         "files": files,
@@ -310,6 +320,8 @@ def markdown(s: dict) -> str:
         "",
         *links_markdown(s["links_study"]),
         "",
+        *gait_study.markdown(s["gait_study"]),
+        "",
         "## Figures",
         "",
         "The baseline gait on its steady cycle (two periods at half speed; `robodolphin animate` makes",
@@ -330,6 +342,7 @@ def markdown(s: dict) -> str:
         "| Fig. 8 (speed map, k_s = 0.5 pi / b) | `fig8_speed_map_ksmax.png` |",
         "| Fig. 9 (k_s study) | `fig9_ks_study.png` |",
         "| beyond the paper: the links study | `fig10_links_study.png` |",
+        "| beyond the paper: speed against cost of transport | `fig11_pareto.png` |",
         "",
         "## Why the numbers differ from the paper's",
         "",
@@ -349,7 +362,7 @@ def markdown(s: dict) -> str:
         "",
         f"Run time: {t['total']:.1f} s on {s['jobs']} thread(s) (baseline {t['baseline']:.1f} s, k_s = 1 sweep "
         f"{t['sweep_ks1']:.1f} s, k_s = max sweep {t['sweep_ksmax']:.1f} s, k_s study {t['ks_study']:.1f} s, "
-        f"links study {t['links_study']:.1f} s; "
+        f"links study {t['links_study']:.1f} s, whole-gait optimization {t['gait_study']:.1f} s; "
         f"{t['per_sweep_point'] * 1e3:.1f} ms per sweep point with both objectives).",
         "",
     ]
