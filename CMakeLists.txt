@@ -10,6 +10,8 @@ endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(SUNDIALS REQUIRED)
+# Boost.Odeint (header-only, Debian libboost-dev): the Dormand-Prince stepper and its dense output.
+find_path(RD_ODEINT_INCLUDE boost/numeric/odeint.hpp REQUIRED)
 # Debian's SUNDIALS 6 exports cvode_shared; SUNDIALS 7 adds the SUNDIALS::cvode alias.
 if(TARGET SUNDIALS::cvode)
   set(RD_CVODE SUNDIALS::cvode)
@@ -43,6 +45,7 @@ file(GLOB RD_CORE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cpp/src
 add_library(robodolphin_core STATIC ${RD_CORE_SOURCES} ${RD_MODEL_SOURCES})
 target_include_directories(robodolphin_core PUBLIC
   "${CMAKE_CURRENT_SOURCE_DIR}/cpp/include" "${CMAKE_CURRENT_BINARY_DIR}")
+target_include_directories(robodolphin_core SYSTEM PRIVATE "${RD_ODEINT_INCLUDE}")
 target_link_libraries(robodolphin_core PUBLIC Eigen3::Eigen ${RD_CVODE})
 target_compile_options(robodolphin_core PRIVATE -Wall -Wextra -Werror=return-type)
 find_package(Threads REQUIRED)

@@ -95,6 +95,7 @@ py::dict result_dict(const SimResult& r, int points) {
   d["period_mean_speed"] = r.period_mean_speed;
   d["torque_amplitude"] = r.torque_amplitude;
   d["mean_power"] = r.mean_power;
+  d["peak_alpha"] = r.peak_alpha;
   d["settle_time"] = r.settle_time;
   d["y_end"] = r.y_end;
   d["rhs_evals"] = r.rhs_evals;
@@ -107,7 +108,8 @@ py::dict result_dict(const SimResult& r, int points) {
 }
 
 SteadyOptions steady_options(double rtol, double atol, double newton_start, double tol, int max_newton,
-                             double fd_step, int fallback_periods, int samples_per_period) {
+                             double fd_step, int fallback_periods, int samples_per_period,
+                             const std::string& integrator) {
   if (!(rtol > 0 && rtol < 1)) throw std::invalid_argument("steady rtol must be in (0, 1)");
   if (!(atol > 0)) throw std::invalid_argument("steady atol must be > 0");
   if (!(newton_start > 0)) throw std::invalid_argument("newton_start must be > 0");
@@ -124,6 +126,8 @@ SteadyOptions steady_options(double rtol, double atol, double newton_start, doub
   o.fd_step = fd_step;
   o.fallback_periods = fallback_periods;
   o.samples_per_period = samples_per_period;
+  o.integrator = integrator_from_name(integrator);
+  if (o.integrator == Integrator::Rk4) throw std::invalid_argument("the steady solver needs 'dopri5' or 'cvode', not 'rk4'");
   return o;
 }
 
@@ -419,10 +423,11 @@ PYBIND11_MODULE(_core, m) {
   m.def(
       "steady_state",
       [](const Robot& robot, const FourierGait& gait, py::object guess, double rtol, double atol, double newton_start,
-         double tol, int max_newton, double fd_step, int fallback_periods, int samples_per_period) {
+         double tol, int max_newton, double fd_step, int fallback_periods, int samples_per_period,
+         const std::string& integrator) {
         if (gait.joints() != robot.links() - 1) throw std::invalid_argument("gait joint count does not match the robot");
         const SteadyOptions o = steady_options(rtol, atol, newton_start, tol, max_newton, fd_step, fallback_periods,
-                                               samples_per_period);
+                                               samples_per_period, integrator);
         std::vector<double> g;
         if (!guess.is_none()) g = vec(guess.cast<Array>(), 4, "guess");
         SteadyResult r;
@@ -434,13 +439,14 @@ PYBIND11_MODULE(_core, m) {
       },
       py::arg("robot"), py::arg("gait"), py::arg("guess") = py::none(), py::arg("rtol") = 1e-9,
       py::arg("atol") = 1e-11, py::arg("newton_start") = 3e-3, py::arg("tol") = 1e-8, py::arg("max_newton") = 25,
-      py::arg("fd_step") = 1e-6, py::arg("fallback_periods") = 2000, py::arg("samples_per_period") = 100);
+      py::arg("fd_step") = 1e-6, py::arg("fallback_periods") = 2000, py::arg("samples_per_period") = 100,
+      py::arg("integrator") = "dopri5");
 
   m.def(
       "sweep",
       [](const Robot& robot, const FourierGait& base, const Array& k_amp, const Array& psi, bool steady,
          bool from_rest, double from_rest_periods, double rtol, double atol, double steady_rtol, double steady_atol,
-         double steady_tol, int threads, py::object chain) {
+         double steady_tol, int threads, py::object chain, const std::string& integrator) {
         if (base.joints() != robot.links() - 1) throw std::invalid_argument("gait joint count does not match the robot");
         if (k_amp.size() != psi.size()) throw std::invalid_argument("k_amp and psi need the same length");
         if (!(from_rest_periods > 0)) throw std::invalid_argument("from_rest_periods must be > 0");
@@ -458,7 +464,8 @@ PYBIND11_MODULE(_core, m) {
         if (!(rtol > 0 && rtol < 1) || !(atol > 0)) throw std::invalid_argument("rtol must be in (0,1), atol > 0");
         o.sim.rtol = rtol;
         o.sim.atol = atol;
-        o.steady_options = steady_options(steady_rtol, steady_atol, 3e-3, steady_tol, 25, 1e-6, 2000, 100);
+        o.steady_options = steady_options(steady_rtol, steady_atol, 3e-3, steady_tol, 25, 1e-6, 2000, 100, integrator);
+        o.sim.integrator = o.steady_options.integrator;
         o.threads = threads;
         std::vector<SweepRecord> recs;
         {
@@ -484,23 +491,23 @@ PYBIND11_MODULE(_core, m) {
       py::arg("robot"), py::arg("base_gait"), py::arg("k_amp"), py::arg("psi"), py::arg("steady") = true,
       py::arg("from_rest") = true, py::arg("from_rest_periods") = 60.0, py::arg("rtol") = 1e-8,
       py::arg("atol") = 1e-10, py::arg("steady_rtol") = 1e-9, py::arg("steady_atol") = 1e-11,
-      py::arg("steady_tol") = 1e-8, py::arg("threads") = 1, py::arg("chain") = py::none());
+      py::arg("steady_tol") = 1e-8, py::arg("threads") = 1, py::arg("chain") = py::none(),
+      py::arg("integrator") = "dopri5");
 
   m.def(
       "simulate",
       [](const Robot& robot, const FourierGait& gait, double periods, int samples_per_period,
          std::vector<double> sample_times, double t0, std::vector<double> y0, const std::string& integrator,
          double rtol, double atol, bool adams, long max_steps, int rk4_steps_per_period, bool locate_stall,
-         bool record, py::object torque_times, py::object torque_values) {
+         bool record, py::object torque_times, py::object torque_values, bool dense_figures) {
         SimOptions o;
         o.periods = periods;
         o.samples_per_period = samples_per_period;
         o.sample_times = std::move(sample_times);
         o.t0 = t0;
         o.y0 = std::move(y0);
-        if (integrator == "cvode") o.integrator = Integrator::Cvode;
-        else if (integrator == "rk4") o.integrator = Integrator::Rk4;
-        else throw std::invalid_argument("integrator must be 'cvode' or 'rk4', got '" + integrator + "'");
+        o.integrator = integrator_from_name(integrator);
+        o.dense_figures = dense_figures;
         o.rtol = rtol;
         o.atol = atol;
         o.adams = adams;
@@ -527,7 +534,19 @@ PYBIND11_MODULE(_core, m) {
       },
       py::arg("robot"), py::arg("gait"), py::arg("periods") = 60.0, py::arg("samples_per_period") = 50,
       py::arg("sample_times") = std::vector<double>{}, py::arg("t0") = 0.0, py::arg("y0") = std::vector<double>{},
-      py::arg("integrator") = "cvode", py::arg("rtol") = 1e-8, py::arg("atol") = 1e-10, py::arg("adams") = true,
+      py::arg("integrator") = "dopri5", py::arg("rtol") = 1e-8, py::arg("atol") = 1e-10, py::arg("adams") = true,
       py::arg("max_steps") = 200000, py::arg("rk4_steps_per_period") = 4000, py::arg("locate_stall") = true,
-      py::arg("record") = true, py::arg("torque_times") = py::none(), py::arg("torque_values") = py::none());
+      py::arg("record") = true, py::arg("torque_times") = py::none(), py::arg("torque_values") = py::none(),
+      py::arg("dense_figures") = true);
+
+  m.def(
+      "settle_time",
+      [](const std::vector<double>& period_mean_speed, double period, double t0, double reference_speed) {
+        if (!(period > 0) || !std::isfinite(period)) throw std::invalid_argument("period must be finite and > 0");
+        return settle_time(period_mean_speed, period, t0, reference_speed);
+      },
+      py::arg("period_mean_speed"), py::arg("period"), py::arg("t0"), py::arg("reference_speed"),
+      "Start of the first whole period from which every period's mean speed stays within\n"
+      "max(1% of |reference_speed|, 1e-4 m/s) of reference_speed (the limit-cycle speed).");
+  m.def("integrators", []() { return std::vector<std::string>{"dopri5", "cvode", "rk4"}; });
 }

@@ -14,7 +14,7 @@ job="${1:-test}"
 shift || true
 
 need=()
-for pkg in build-essential cmake ninja-build libsundials-dev libeigen3-dev git; do
+for pkg in build-essential cmake ninja-build libsundials-dev libeigen3-dev libboost-dev git; do
   dpkg -s "$pkg" >/dev/null 2>&1 || need+=("$pkg")
 done
 python3 -c 'import ensurepip, venv' >/dev/null 2>&1 || need+=(python3-venv)

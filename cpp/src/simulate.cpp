@@ -14,6 +14,10 @@
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
+#include <boost/numeric/odeint/algebra/array_algebra.hpp>
+#include <boost/numeric/odeint/stepper/controlled_runge_kutta.hpp>
+#include <boost/numeric/odeint/stepper/runge_kutta_dopri5.hpp>
+
 namespace robodolphin {
 
 void TorqueTable::validate(int expected_joints) const {
@@ -48,7 +52,39 @@ void TorqueTable::eval(double t, double* tau) const {
     tau[k] = (1.0 - w) * values[i * joints + k] + w * values[(i + 1) * joints + k];
 }
 
+Integrator integrator_from_name(const std::string& name) {
+  if (name == "dopri5") return Integrator::Dopri5;
+  if (name == "cvode") return Integrator::Cvode;
+  if (name == "rk4") return Integrator::Rk4;
+  throw std::invalid_argument("integrator must be 'dopri5', 'cvode' or 'rk4', got '" + name + "'");
+}
+
+const char* integrator_name(Integrator integrator) {
+  switch (integrator) {
+    case Integrator::Dopri5: return "dopri5";
+    case Integrator::Cvode: return "cvode";
+    default: return "rk4";
+  }
+}
+
+double settle_time(const std::vector<double>& pms, double period, double t0, double reference) {
+  if (pms.empty() || !std::isfinite(reference)) return t0;
+  const double tol = std::max(0.01 * std::fabs(reference), 1e-4);
+  std::size_t k = pms.size();
+  while (k > 0 && std::fabs(pms[k - 1] - reference) <= tol) --k;
+  return t0 + k * period;
+}
+
 namespace {
+
+void check_cancel(const SimOptions& opt, double t) {
+  if (opt.cancel && opt.cancel->load(std::memory_order_relaxed)) {
+    std::ostringstream os;
+    os.precision(10);
+    os << "interrupted at t = " << t << " s";
+    throw SimulationError(os.str(), t);
+  }
+}
 
 // The ODE seen by an integrator: the state, the fluke branch frozen between
 // located switching instants, and Filippov sliding on a switching surface.
@@ -163,6 +199,20 @@ struct System {
       return;
     }
     stall(t, y, g);
+    for (int k = 0; k < 3; ++k)
+      if (kSurface[k].a != regime && kSurface[k].b != regime) g[k] = 1.0;
+  }
+
+  // The root functions at the state of the last rhs() call (no evaluation):
+  // Dopri5 reads them after its last stage, which is the step's end (FSAL).
+  void cached_roots(double* g) const {
+    if (regime == R::Blend) {
+      g[0] = gdot_a;
+      g[1] = gdot_b;
+      g[2] = 1.0;
+      return;
+    }
+    dyn.switching_functions(g);
     for (int k = 0; k < 3; ++k)
       if (kSurface[k].a != regime && kSurface[k].b != regime) g[k] = 1.0;
   }
@@ -456,10 +506,12 @@ void run_cvode(System& sys, const SimOptions& opt, const std::vector<Stop>& stop
   double t = opt.t0;
   long nfe = 0, nst = 0;
   for (const Stop& s : stops) {
+    check_cancel(opt, t);
     if (s.t > t) {
       int dir[System::kRoots] = {0, 0, 0};
       long events = 0;
       while (cv.advance(s.t, t, dir)) {
+        check_cancel(opt, t);
         // A chattering pattern that sliding does not capture would restart the
         // solver without end: refuse it with the time reached.
         if (++events > kMaxEventsPerStop)
@@ -546,6 +598,7 @@ void run_rk4(System& sys, const SimOptions& opt, double T, std::vector<double> y
   int last_branch = 0;
   for (long step = 0; step <= total; ++step) {
     const double t = opt.t0 + step * h;
+    if ((step & 255) == 0) check_cancel(opt, t);
     const bool sampled = step % every == 0 && (opt.record || t >= rec.keep_from);
     if (sampled) rec.sample(sys, t, y.data());
     if (step % per == 0) boundary_x.push_back(y[0]);
@@ -568,38 +621,391 @@ void run_rk4(System& sys, const SimOptions& opt, double T, std::vector<double> y
   res.y_end = y;
 }
 
-void summarize(SimResult& r, const SimOptions& opt, const std::vector<double>& boundary_x, int links) {
+// --- Dormand-Prince 5(4) with dense output (Boost.Odeint) ---------------------
+
+// The last period's figures from the dense output.
+struct CycleFigures {
+  std::vector<double> lo, hi;  // per joint: least and greatest torque
+  double peak_alpha = 0.0;     // max |alpha|
+  double energy = 0.0, span = 0.0;
+  std::vector<double> amplitude() const {
+    std::vector<double> a(lo.size());
+    for (std::size_t k = 0; k < a.size(); ++k) a[k] = hi[k] >= lo[k] ? 0.5 * (hi[k] - lo[k]) : 0.0;
+    return a;
+  }
+};
+
+inline bool crosses(double a, double b) { return (a < 0 && b >= 0) || (a > 0 && b <= 0); }
+
+// Brent's zero-in on [a, b] (f(a) = fa and f(b) = fb of opposite signs, or
+// fb = 0).  Returns the end of the final bracket (width <= tol) on which f has
+// the sign of fb or is zero: the state there is past the crossing, so a
+// restart from it does not find the same root again.
+template <class F>
+double bracket_root(F&& f, double a, double b, double fa, double fb, double tol) {
+  if (fb == 0) return b;
+  const bool new_positive = fb > 0;
+  const double eps = std::numeric_limits<double>::epsilon();
+  double c = a, fc = fa, d = b - a, e = d;
+  for (int it = 0; it < 200; ++it) {
+    if ((fb > 0 && fc > 0) || (fb < 0 && fc < 0)) {
+      c = a;
+      fc = fa;
+      d = e = b - a;
+    }
+    if (std::fabs(fc) < std::fabs(fb)) {
+      a = b; b = c; c = a;
+      fa = fb; fb = fc; fc = fa;
+    }
+    const double tol1 = 2 * eps * std::fabs(b) + 0.5 * tol, xm = 0.5 * (c - b);
+    if (std::fabs(xm) <= tol1 || fb == 0) break;
+    if (std::fabs(e) >= tol1 && std::fabs(fa) > std::fabs(fb)) {
+      const double s = fb / fa;
+      double p, q;
+      if (a == c) {
+        p = 2 * xm * s;
+        q = 1 - s;
+      } else {
+        const double qq = fa / fc, r = fb / fc;
+        p = s * (2 * xm * qq * (qq - r) - (b - a) * (r - 1));
+        q = (qq - 1) * (r - 1) * (s - 1);
+      }
+      if (p > 0) q = -q;
+      else p = -p;
+      if (2 * p < std::min(3 * xm * q - std::fabs(tol1 * q), std::fabs(e * q))) {
+        e = d;
+        d = p / q;
+      } else {
+        d = xm;
+        e = d;
+      }
+    } else {
+      d = xm;
+      e = d;
+    }
+    a = b;
+    fa = fb;
+    b += std::fabs(d) > tol1 ? d : (xm > 0 ? tol1 : -tol1);
+    fb = f(b);
+  }
+  if (fb == 0 || (fb > 0) == new_positive) return b;
+  return c;
+}
+
+// Brent's minimization of -f on [a, b] (the greatest value of f there, ends
+// excluded; the caller knows f at the ends).
+template <class F>
+double brent_max(F&& f, double a, double b, double tol) {
+  const double cgold = 0.3819660112501051, eps = 1e-10;
+  double x = a + cgold * (b - a), w = x, v = x;
+  double fx = -f(x), fw = fx, fv = fx, d = 0.0, e = 0.0;
+  for (int it = 0; it < 60; ++it) {
+    const double xm = 0.5 * (a + b), tol1 = eps * std::fabs(x) + tol / 3, tol2 = 2 * tol1;
+    if (std::fabs(x - xm) <= tol2 - 0.5 * (b - a)) break;
+    bool golden = true;
+    if (std::fabs(e) > tol1) {
+      double r = (x - w) * (fx - fv), q = (x - v) * (fx - fw), p = (x - v) * q - (x - w) * r;
+      q = 2 * (q - r);
+      if (q > 0) p = -p;
+      q = std::fabs(q);
+      const double etemp = e;
+      e = d;
+      if (!(std::fabs(p) >= std::fabs(0.5 * q * etemp) || p <= q * (a - x) || p >= q * (b - x))) {
+        d = p / q;
+        const double u = x + d;
+        if (u - a < tol2 || b - u < tol2) d = xm - x >= 0 ? tol1 : -tol1;
+        golden = false;
+      }
+    }
+    if (golden) {
+      e = x >= xm ? a - x : b - x;
+      d = cgold * e;
+    }
+    const double u = std::fabs(d) >= tol1 ? x + d : x + (d >= 0 ? tol1 : -tol1);
+    const double fu = -f(u);
+    if (fu <= fx) {
+      if (u >= x) a = x;
+      else b = x;
+      v = w; fv = fw;
+      w = x; fw = fx;
+      x = u; fx = fu;
+    } else {
+      if (u < x) a = u;
+      else b = u;
+      if (fu <= fw || w == x) {
+        v = w; fv = fw;
+        w = u; fw = fu;
+      } else if (fu <= fv || v == x || v == w) {
+        v = u; fv = fu;
+      }
+    }
+  }
+  return -fx;
+}
+
+template <int NY>
+void run_dopri5(System& sys, const SimOptions& opt, double T, const std::vector<Stop>& stops,
+                const std::vector<double>& y0v, Recorder& rec, std::vector<double>& boundary_x, SimResult& res,
+                CycleFigures* figures) {
+  namespace ode = boost::numeric::odeint;
+  using State = std::array<double, NY>;
+  using Stepper = ode::runge_kutta_dopri5<State>;
+  using Checker = ode::default_error_checker<typename Stepper::value_type, typename Stepper::algebra_type,
+                                             typename Stepper::operations_type>;
+  using Controlled = ode::controlled_runge_kutta<Stepper, Checker>;
+  // One accepted step of the last period: its interpolant and the branch it used.
+  struct Segment {
+    double ta, tb, lo, hi;  // the step [ta, tb]; its part [lo, hi] in the last period, up to an event
+    State y0, dy0, y1, dy1;
+    Stepper stepper;        // holds the stages the interpolant needs
+    hydro::Regime regime;
+    int surface;
+  };
+
+  Controlled ctrl(Checker(opt.atol, opt.rtol, 1.0, 1.0));
+  long nfe = 0;
+  bool finite = true;
+  auto f = [&](const State& y, State& dy, double t) {
+    ++nfe;
+    if (!sys.rhs(t, y.data(), dy.data())) finite = false;
+  };
+  State y{}, dy{}, yn{}, dyn{}, yi{};
+  std::copy(y0v.begin(), y0v.end(), y.begin());
+  double t = opt.t0;
+  const double t_end = stops.back().t, t_from = t_end - T;
+  auto fail = [&](const std::string& what, double when) {
+    std::ostringstream os;
+    os.precision(10);
+    os << "dopri5: " << what << " at t = " << when << " s";
+    throw SimulationError(os.str(), when);
+  };
+  sys.regime = opt.locate_stall ? sys.regime_at(t, y.data()) : hydro::Regime::Auto;
+  f(y, dy, t);
+  if (!finite) fail("non-finite derivative", t);
+  double g[System::kRoots], gn[System::kRoots];
+  sys.cached_roots(g);
+
+  std::size_t next = 0;
+  auto emit = [&](const Stop& s, const double* ys) {
+    if (s.sample && (opt.record || s.t >= rec.keep_from)) rec.sample(sys, s.t, ys);
+    if (s.boundary) boundary_x.push_back(ys[0]);
+  };
+  while (next < stops.size() && stops[next].t <= t) emit(stops[next++], y.data());
+
+  std::vector<Segment> segs;
+  const double hmax = T / 16;  // steps much shorter than a stall excursion (no crossing pair missed)
+  double h = 1e-3 * T;
+  long steps = 0, since_stop = 0, events = 0;
+  int bad = 0;
+  while (t < t_end) {
+    const double room = t_end - t;
+    const double want = std::min(h, hmax);
+    const bool last = want >= room;
+    double dt = last ? room : want, tt = t;
+    finite = true;
+    const ode::controlled_step_result r = ctrl.try_step(f, y, dy, tt, yn, dyn, dt);
+    if (!finite) {
+      // A trial stage left the region where the loads are finite: shorten the step.
+      h = 0.25 * want;
+      if (++bad > 60) fail("non-finite derivative", t);
+      continue;
+    }
+    if (r == ode::fail) {
+      h = dt;
+      if (!(h > 1e-14 * std::max(1.0, std::fabs(t)))) fail("step size underflow", t);
+      continue;
+    }
+    bad = 0;
+    const double t_new = last ? t_end : tt;
+    h = last ? std::max(h, dt) : dt;
+    ++steps;
+    sys.cached_roots(gn);  // the last stage evaluated at (t_new, yn)
+
+    auto interp = [&](double s, State& out) { ctrl.stepper().calc_state(s, out, y, dy, t, yn, dyn, t_new); };
+    double t_stop = t_new;
+    bool event = false;
+    int dir[System::kRoots] = {0, 0, 0};
+    if (opt.locate_stall) {
+      double at[System::kRoots];
+      const double tol = 4 * std::numeric_limits<double>::epsilon() * (std::fabs(t_new) + (t_new - t)) * 25;
+      for (int k = 0; k < System::kRoots; ++k) {
+        at[k] = std::numeric_limits<double>::infinity();
+        if (!crosses(g[k], gn[k])) continue;
+        auto phi = [&](double s) {
+          interp(s, yi);
+          double gg[System::kRoots];
+          sys.roots(s, yi.data(), gg);
+          return gg[k];
+        };
+        at[k] = bracket_root(phi, t, t_new, g[k], gn[k], tol);
+        if (at[k] < t_stop) t_stop = at[k];
+        event = true;
+      }
+      if (event)
+        for (int k = 0; k < System::kRoots; ++k)
+          if (at[k] <= t_stop + tol) dir[k] = gn[k] > g[k] ? 1 : -1;
+    }
+    // Outputs in (t, t_stop] from the interpolant (the step's end exactly).
+    while (next < stops.size() && stops[next].t <= t_stop) {
+      const Stop& s = stops[next++];
+      if (!event && s.t == t_new) {
+        emit(s, yn.data());
+      } else {
+        interp(s.t, yi);
+        emit(s, yi.data());
+      }
+      since_stop = 0;
+      events = 0;
+    }
+    if (figures && t_stop > t_from)
+      segs.push_back({t, t_new, std::max(t, t_from), t_stop, y, dy, yn, dyn, ctrl.stepper(), sys.regime, sys.surface});
+    if (event) {
+      interp(t_stop, yi);
+      if (++events > kMaxEventsPerStop)
+        fail("more than " + std::to_string(kMaxEventsPerStop) +
+                 " stall events before the next output time: the fluke force chatters",
+             t_stop);
+      const hydro::Regime nr = sys.after_root(t_stop, yi.data(), dir);
+      if (nr != sys.regime) ++res.stall_switches;
+      if (res.switch_times.size() < 100000) {
+        res.switch_times.push_back(t_stop);
+        res.switch_regimes.push_back(nr == hydro::Regime::Lift ? 0 : nr == hydro::Regime::Blend ? 2 : 1);
+      }
+      sys.regime = nr;
+      y = yi;
+      t = t_stop;
+      finite = true;
+      f(y, dy, t);
+      if (!finite) fail("non-finite derivative", t);
+      sys.cached_roots(g);
+    } else {
+      y = yn;
+      dy = dyn;
+      t = t_new;
+      std::copy(gn, gn + System::kRoots, g);
+    }
+    if (++since_stop > opt.max_steps_per_output)
+      fail("more than " + std::to_string(opt.max_steps_per_output) + " steps before the next output time", t);
+    if ((steps & 255) == 0) check_cancel(opt, t);
+  }
+  res.y_end.assign(y.begin(), y.end());
+  res.rhs_evals = nfe;
+  res.steps = steps;
+
+  if (!figures || segs.empty()) return;
+  // Figures of the last period: torques, |alpha| and joint power at both ends
+  // and the middle of every step (Simpson's rule for the energy), then the
+  // extrema refined on the interpolant (Brent) around the best samples.
+  const int nj = sys.dyn.links() - 1, nq = 2 * nj + 1;
+  auto value_at = [&](const Segment& sg, double s, double* v) {
+    sys.regime = sg.regime;
+    sys.surface = sg.surface;
+    State ys;
+    sg.stepper.calc_state(s, ys, sg.y0, sg.dy0, sg.ta, sg.y1, sg.dy1, sg.tb);
+    sys.rhs(s, ys.data(), sys.scratch.data(), true);
+    const Dynamics& d = sys.dyn;
+    for (int k = 0; k < nj; ++k) {
+      v[k] = d.tau()[k];
+      v[nj + k] = -d.tau()[k];
+    }
+    v[2 * nj] = std::fabs(d.alpha());
+    v[2 * nj + 1] = d.joint_power();
+  };
+  const int nv = nq + 1;
+  std::vector<double> vals(segs.size() * 3 * nv);
+  std::vector<double> best(nq, -std::numeric_limits<double>::infinity()), worst(nq, std::numeric_limits<double>::infinity());
+  figures->energy = figures->span = 0.0;
+  for (std::size_t i = 0; i < segs.size(); ++i) {
+    const Segment& sg = segs[i];
+    double* v = &vals[i * 3 * nv];
+    const double w = sg.hi - sg.lo;
+    value_at(sg, sg.lo, v);
+    value_at(sg, sg.lo + 0.5 * w, v + nv);
+    value_at(sg, sg.hi, v + 2 * nv);
+    figures->energy += w / 6 * (v[nq] + 4 * v[nv + nq] + v[2 * nv + nq]);
+    figures->span += w;
+    for (int j = 0; j < 3; ++j)
+      for (int q = 0; q < nq; ++q) {
+        best[q] = std::max(best[q], v[j * nv + q]);
+        worst[q] = std::min(worst[q], v[j * nv + q]);
+      }
+  }
+  std::vector<double> scratch(nv);
+  for (int q = 0; q < nq; ++q) {
+    // Local maxima of the samples within 1% of the range of the best one.
+    const double margin = 0.01 * (best[q] - worst[q]);
+    std::vector<std::pair<double, std::size_t>> cand;  // (value, segment * 3 + sample)
+    for (std::size_t i = 0; i < segs.size(); ++i) {
+      const double* v = &vals[i * 3 * nv];
+      for (int j = 0; j < 3; ++j) {
+        const double x = v[j * nv + q];
+        if (x < best[q] - margin) continue;
+        if ((j > 0 && v[(j - 1) * nv + q] > x) || (j < 2 && v[(j + 1) * nv + q] > x)) continue;
+        cand.push_back({x, i * 3 + j});
+      }
+    }
+    std::sort(cand.begin(), cand.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    if (cand.size() > 4) cand.resize(4);
+    double top = best[q];
+    for (const auto& c : cand) {
+      const Segment& sg = segs[c.second / 3];
+      const int j = static_cast<int>(c.second % 3);
+      const double w = sg.hi - sg.lo;
+      if (!(w > 0)) continue;
+      const double a = sg.lo + 0.5 * w * std::max(0, j - 1), b = sg.lo + 0.5 * w * std::min(2, j + 1);
+      auto fq = [&](double s) {
+        value_at(sg, s, scratch.data());
+        return scratch[q];
+      };
+      top = std::max(top, brent_max(fq, a, b, 1e-9 * T));
+    }
+    best[q] = top;
+  }
+  figures->lo.assign(nj, 0.0);
+  figures->hi.assign(nj, 0.0);
+  for (int k = 0; k < nj; ++k) {
+    figures->hi[k] = best[k];
+    figures->lo[k] = -best[nj + k];
+  }
+  figures->peak_alpha = best[2 * nj];
+}
+
+void summarize(SimResult& r, const SimOptions& opt, const std::vector<double>& boundary_x, int links,
+               const CycleFigures* dense) {
   const double T = r.period;
   r.period_mean_speed.clear();
   for (std::size_t k = 1; k < boundary_x.size(); ++k)
     r.period_mean_speed.push_back((boundary_x[k] - boundary_x[k - 1]) / T);
   const double x0 = boundary_x.empty() ? 0.0 : boundary_x.front();
   r.mean_speed = (r.y_end[0] - x0) / r.duration;
-  // Settle time: start of the first whole period from which every period's mean
-  // speed stays within max(1% of the last period's, 1e-4 m/s) of the last one.
-  r.settle_time = opt.t0;
-  if (!r.period_mean_speed.empty()) {
-    const double last = r.period_mean_speed.back();
-    const double tol = std::max(0.01 * std::fabs(last), 1e-4);
-    std::size_t k = r.period_mean_speed.size();
-    while (k > 0 && std::fabs(r.period_mean_speed[k - 1] - last) <= tol) --k;
-    r.settle_time = opt.t0 + k * T;
-  }
+  // Settle time against the last period's speed (the sweep and the steady
+  // solver's callers measure it against the limit cycle's with settle_time()).
+  r.settle_time = r.period_mean_speed.empty() ? opt.t0
+                                              : settle_time(r.period_mean_speed, T, opt.t0, r.period_mean_speed.back());
   // Last-period figures from the recorded samples.
   const int nj = links - 1;
   r.torque_amplitude.assign(nj, 0.0);
   r.mean_power = 0.0;
   const double t_end = opt.t0 + r.duration, t_from = t_end - T - 1e-9 * T;
+  if (dense && r.duration >= T * (1 - 1e-9) && dense->span > 0) {
+    r.torque_amplitude = dense->amplitude();
+    r.mean_power = dense->energy / dense->span;
+    r.peak_alpha = dense->peak_alpha;
+    return;
+  }
   if (r.samples == 0 || r.t.back() < t_end - 1e-9 * T || r.t.front() > t_from + 2e-9 * T) {
     // The samples do not span the last period: no amplitude to report.
     r.torque_amplitude.assign(nj, std::numeric_limits<double>::quiet_NaN());
     r.mean_power = std::numeric_limits<double>::quiet_NaN();
+    r.peak_alpha = std::numeric_limits<double>::quiet_NaN();
     return;
   }
   std::vector<double> lo(nj, 1e300), hi(nj, -1e300);
   double energy = 0.0, span = 0.0;
+  r.peak_alpha = 0.0;
   for (int s = 0; s < r.samples; ++s) {
     if (r.t[s] < t_from) continue;
+    r.peak_alpha = std::max(r.peak_alpha, std::fabs(r.alpha[s]));
     for (int k = 0; k < nj; ++k) {
       lo[k] = std::min(lo[k], r.tau[s * nj + k]);
       hi[k] = std::max(hi[k], r.tau[s * nj + k]);
@@ -628,11 +1034,26 @@ SimResult simulate(const Robot& robot, const FourierGait& gait, const SimOptions
   Recorder rec(res, opt.t0 + res.duration - res.period * (1 + 1e-9));
   std::vector<double> boundary_x;
   std::vector<double> y0 = initial_state(robot, gait, opt);
-  if (opt.integrator == Integrator::Cvode)
+  CycleFigures figures;
+  CycleFigures* dense = nullptr;
+  if (opt.integrator == Integrator::Cvode) {
     run_cvode(sys, opt, build_stops(opt, res.period), y0, rec, boundary_x, res);
-  else
+  } else if (opt.integrator == Integrator::Rk4) {
     run_rk4(sys, opt, res.period, y0, rec, boundary_x, res);
-  summarize(res, opt, boundary_x, robot.links());
+  } else {
+    if (opt.dense_figures) dense = &figures;
+    const std::vector<Stop> stops = build_stops(opt, res.period);
+    switch (sys.size()) {
+#define RD_DOPRI5(NY) \
+  case NY: run_dopri5<NY>(sys, opt, res.period, stops, y0, rec, boundary_x, res, dense); break;
+      RD_DOPRI5(6) RD_DOPRI5(8) RD_DOPRI5(10) RD_DOPRI5(12) RD_DOPRI5(14) RD_DOPRI5(16) RD_DOPRI5(18) RD_DOPRI5(20)
+#undef RD_DOPRI5
+      default:
+        throw std::invalid_argument("dopri5 is compiled for states of 6 to 20 entries (torque-driven chains of 2 to 8 links); "
+                                    "use integrator 'cvode' for this one (" + std::to_string(sys.size()) + ")");
+    }
+  }
+  summarize(res, opt, boundary_x, robot.links(), dense);
   res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;
 }

@@ -31,13 +31,17 @@ struct PeriodMap {
     opt.rtol = so.rtol;
     opt.atol = so.atol;
     opt.record = false;
+    opt.integrator = so.integrator;
+    opt.cancel = so.cancel;
+    opt.dense_figures = false;  // the one-period maps need no figures
   }
 
-  SimResult run(const double* z, double n_periods, bool record, int samples) {
+  SimResult run(const double* z, double n_periods, bool record, int samples, bool figures = false) {
     SimOptions o = opt;
     o.periods = n_periods;
     o.record = record;
     o.samples_per_period = samples;
+    o.dense_figures = figures;
     o.y0 = {0.0, 0.0, z[0], z[1], z[2], z[3]};
     SimResult r = simulate(robot, gait, o);
     rhs_evals += r.rhs_evals;
@@ -191,13 +195,14 @@ SteadyResult steady_state(const Robot& robot, const FourierGait& gait, const Ste
     if (last_J.squaredNorm() > 0) out.jacobian.assign(last_J.data(), last_J.data() + 16);
     if (res <= so.tol) {
       out.status = by_newton ? SteadyStatus::Newton : SteadyStatus::Integration;
-      // Cycle figures from one recorded period on the converged cycle.
-      const SimResult c = pm.run(z.data(), 1.0, true, so.samples_per_period);
+      // Cycle figures from one period on the converged cycle: Dopri5 from its
+      // dense output, CVODE from recorded samples.
+      const bool dense = so.integrator == Integrator::Dopri5;
+      const SimResult c = dense ? pm.run(z.data(), 1.0, false, 1, true)
+                                : pm.run(z.data(), 1.0, true, so.samples_per_period);
       out.mean_speed = c.mean_speed;
       out.mean_u2 = c.y_end[1] / c.duration;  // y is cyclic: exact cycle average of u_2
-      double pk = 0.0;
-      for (int s = 0; s < c.samples; ++s) pk = std::max(pk, std::fabs(c.alpha[s]));
-      out.peak_alpha = pk;
+      out.peak_alpha = c.peak_alpha;
       out.torque_amplitude = c.torque_amplitude;
       out.mean_power = c.mean_power;
     } else {
@@ -258,16 +263,21 @@ std::vector<SweepRecord> sweep(const Robot& robot, const FourierGait& base, cons
         try {
           const FourierGait g = base.with_fluke(rec.k_amp, rec.psi);
           rec.fluke_amplitude = fluke_amplitude(g);
-          std::vector<double> guess;
+          std::vector<double> guess, period_speeds;
+          double period = 0.0;
           if (opt.from_rest) {
             SimOptions so = opt.sim;
             so.periods = opt.from_rest_periods;
             so.record = false;
             so.y0.clear();
+            // Dopri5's last-period figures come from its dense output: no samples needed.
+            if (so.integrator == Integrator::Dopri5 && so.dense_figures) so.samples_per_period = 1;
             const SimResult r = simulate(robot, g, so);
             rec.mean_speed_from_rest = r.mean_speed;
             rec.torque_amplitude_from_rest = r.torque_amplitude;
             rec.settle_time = r.settle_time;
+            period_speeds = r.period_mean_speed;
+            period = r.period;
             guess.assign(r.y_end.begin() + 2, r.y_end.begin() + 6);
           } else if (!chain_z.empty()) {
             guess = chain_z;
@@ -282,6 +292,7 @@ std::vector<SweepRecord> sweep(const Robot& robot, const FourierGait& base, cons
             } else {
               chain_z = rec.steady.z;
               chain_J = rec.steady.jacobian;
+              if (opt.from_rest) rec.settle_time = settle_time(period_speeds, period, 0.0, rec.steady.mean_speed);
             }
           }
         } catch (const std::exception& e) {

@@ -1,9 +1,16 @@
-// Time integration of the chain: SUNDIALS CVODE with the stall switch located
-// by root finding (the fluke branch is frozen between located crossings, and
-// CVODE is re-initialized at each), and a fixed-step RK4 of the hard switch
-// as the reference.
+// Time integration of the chain.  Three integrators share one ODE (the fluke
+// branch frozen between located stall crossings, Filippov sliding on a
+// switching surface):
+//   Dopri5: the default; Dormand-Prince 5(4) (Boost.Odeint's stepper and its
+//     dense output) on a state sized at compile time, the stall crossings
+//     located on the dense output (Brent's method on the interpolant) and
+//     each step ended at its crossing; a one-step method restarts for free.
+//   Cvode: SUNDIALS CVODE (Adams), crossings by its root finding and a
+//     re-initialization at each; the reference.
+//   Rk4: fixed-step RK4 of the hard switch (no location), the check.
 #pragma once
 
+#include <atomic>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -19,7 +26,10 @@ class SimulationError : public std::runtime_error {
   double t_reached;
 };
 
-enum class Integrator { Cvode, Rk4 };
+enum class Integrator { Cvode, Rk4, Dopri5 };
+// "cvode", "rk4", "dopri5"; throws std::invalid_argument naming the choices.
+Integrator integrator_from_name(const std::string& name);
+const char* integrator_name(Integrator integrator);
 enum class Mode { Prescribed, TorqueDriven };
 
 // Joint torques as a table for the torque-driven mode: linear interpolation
@@ -42,13 +52,20 @@ struct SimOptions {
   // u_1 = u_2 = u_3 = 0 and the joints at the gait's theta(0), theta'(0).
   // Prescribed: (x, y, theta_1, u_1, u_2, u_3); torque-driven: (q, u).
   std::vector<double> y0;
-  Integrator integrator = Integrator::Cvode;
+  Integrator integrator = Integrator::Dopri5;
   double rtol = 1e-8, atol = 1e-10;
   bool adams = true;                // false: BDF with Newton and a dense solver
   long max_steps_per_output = 200000;
   int rk4_steps_per_period = 4000;  // a multiple of samples_per_period
   bool locate_stall = true;         // CVODE root finding on |alpha| - alpha_stall
   bool record = true;               // false: keep only the last period's samples (summary)
+  // Dopri5: the last period's figures (torque amplitudes, peak |alpha|, mean
+  // power) from the dense output (extrema located on the interpolant, power by
+  // Boole's rule per step) instead of from the recorded samples.
+  bool dense_figures = true;
+  // Checked every 256 steps by Dopri5 and RK4 (and at every CVODE output or
+  // event): when it reads true the run throws SimulationError("interrupted at t = ...").
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 struct SimResult {
@@ -68,10 +85,11 @@ struct SimResult {
   std::vector<double> period_mean_speed;         // per whole period
   std::vector<double> torque_amplitude;          // half peak-to-peak over the last period
   double mean_power = 0.0;                       // over the last period, W
-  double settle_time = 0.0;                      // see simulate.cpp
+  double peak_alpha = 0.0;                       // max |alpha| over the last period, rad
+  double settle_time = 0.0;                      // against the last period's speed (settle_time())
   std::vector<double> y_end;                     // final integrator state
   long rhs_evals = 0, steps = 0, stall_switches = 0;
-  // CVODE: each located stall event (first 100000): time and the branch after
+  // Each located stall event (CVODE, Dopri5) (first 100000): time and the branch after
   // it (0 lift, 1 plate, 2 sliding).
   std::vector<double> switch_times;
   std::vector<int> switch_regimes;
@@ -80,5 +98,10 @@ struct SimResult {
 
 SimResult simulate(const Robot& robot, const FourierGait& gait, const SimOptions& options,
                    const TorqueTable* torques = nullptr);
+
+// Settle time: t0 + k T for the first whole period k from which every period's
+// mean speed stays within max(1% of |reference|, 1e-4 m/s) of reference (the
+// limit-cycle speed, or the run's last period when that is not known).
+double settle_time(const std::vector<double>& period_mean_speed, double period, double t0, double reference);
 
 }  // namespace robodolphin

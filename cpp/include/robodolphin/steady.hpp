@@ -18,7 +18,11 @@ struct SteadyOptions {
   int max_newton = 15;
   double fd_step = 1e-6;              // forward-difference step of the Jacobian (relative)
   int fallback_periods = 2000;        // cap on the periods of plain flow (a cycle can take ~1000)
-  int samples_per_period = 100;       // on the converged cycle (torque amplitudes, power)
+  int samples_per_period = 100;       // CVODE: samples on the converged cycle (torque amplitudes, power)
+  // Dopri5 (default): the cycle figures come from its dense output (extrema
+  // located on the interpolant); Cvode: from samples_per_period samples.
+  Integrator integrator = Integrator::Dopri5;
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 enum class SteadyStatus { Newton = 0, Integration = 1, Failed = 2 };
@@ -70,6 +74,8 @@ struct SweepRecord {
   double fluke_amplitude = 0.0;      // half peak-to-peak of the commanded fluke joint, rad
   double mean_speed_from_rest = 0.0; // NaN when not computed
   std::vector<double> torque_amplitude_from_rest;
+  // Settle time of the run from rest: against the limit-cycle speed when the
+  // steady state is computed (and converged), else against the run's last period.
   double settle_time = 0.0;
   SteadyResult steady;
   double wall_time = 0.0;
