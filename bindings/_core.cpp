@@ -548,5 +548,5 @@ PYBIND11_MODULE(_core, m) {
       py::arg("period_mean_speed"), py::arg("period"), py::arg("t0"), py::arg("reference_speed"),
       "Start of the first whole period from which every period's mean speed stays within\n"
       "max(1% of |reference_speed|, 1e-4 m/s) of reference_speed (the limit-cycle speed).");
-  m.def("integrators", []() { return std::vector<std::string>{"dopri5", "cvode", "rk4"}; });
+  m.def("integrators", []() { return std::vector<std::string>{"dopri5", "dop853", "cvode", "rk4"}; });
 }

@@ -92,6 +92,57 @@ void Dynamics::compute_loads(hydro::Regime regime) {
   }
 }
 
+// The reduced 3x3 solve of prescribed() for nu = N + 2 speeds (NU > 0 fixed
+// at compile time so the loops unroll; NU = 0 for any count).
+template <int NU>
+void Dynamics::reduce_and_solve() {
+  const int nu = NU > 0 ? NU : n_ + 2;
+  const double* M = M_.data();
+  const double* b = b_.data();
+  const double* F = F_.data();
+  double ms0 = 0.0, ms1 = 0.0, ang_ms = 0.0, ang_r = 0.0, mb0 = 0.0, mb1 = 0.0;
+  for (int c = 2; c < nu; ++c) {
+    ms0 += M[c];
+    ms1 += M[nu + c];
+    mb0 += M[c] * b[c];
+    mb1 += M[nu + c] * b[c];
+  }
+  for (int r = 2; r < nu; ++r) {
+    const double* Mr = M + r * nu;
+    double mb = 0.0;
+    for (int c = 2; c < nu; ++c) {
+      ang_ms += Mr[c];
+      mb += Mr[c] * b[c];
+    }
+    ang_r += F[r] - mb;
+  }
+  // LDL^T of A = [[M00, M01, ms0], [M01, M11, ms1], [ms0, ms1, ang_ms]] (SPD), kept for prescribed_pair.
+  Fac& f = fac_;
+  f.d0 = M[0];
+  f.l10 = M[1] / f.d0;
+  f.l20 = ms0 / f.d0;
+  f.d1 = M[nu + 1] - f.l10 * M[1];
+  f.l21 = (ms1 - f.l20 * M[1]) / f.d1;
+  f.d2 = ang_ms - f.l20 * ms0 - f.l21 * f.l21 * f.d1;
+  double a[3];
+  solve3(F[0] - mb0, F[1] - mb1, ang_r, a);
+  double* ud = udot_.data();
+  ud[0] = a[0];
+  ud[1] = a[1];
+  for (int c = 2; c < nu; ++c) ud[c] = a[2] + b[c];
+  // Angular row of link i: (M u' - F)_i = tau_(i-1) - tau_i  (tau_0 = tau_N = 0).
+  double prev = 0.0;
+  const int n = nu - 2;
+  for (int i = 0; i < n - 1; ++i) {
+    const double* Mr = M + (2 + i) * nu;
+    double res = -F[2 + i];
+    for (int c = 0; c < nu; ++c) res += Mr[c] * ud[c];
+    tau_[i] = prev - res;
+    prev = tau_[i];
+    loads_[3 * n + i] = tau_[i];
+  }
+}
+
 void Dynamics::prescribed(double t, const double* y, const FourierGait& gait, hydro::Regime regime,
                           double* ydot) {
   set_prescribed_state(t, y, gait);
@@ -102,43 +153,16 @@ void Dynamics::prescribed(double t, const double* y, const FourierGait& gait, hy
   // u' = S a + b with a = (u1', u2', u3') and S = [e1, e2, sum of angular rows].
   // S^T B = 0 for the joint-torque map B, so S^T M S a = S^T (F - M b) is free
   // of the unknown torques: a 3x3 SPD solve instead of an (N+2)-square one.
-  Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> M(M_.data(), nu, nu);
-  Eigen::Matrix3d A;
-  Eigen::Vector3d rhs;
   // (M S)_{r,2} is the sum of row r over the angular columns; S^T takes rows 0, 1
-  // and the sum of the angular rows.
-  double ms0 = 0.0, ms1 = 0.0, ang_ms = 0.0, ang_m0 = 0.0, ang_m1 = 0.0, ang_r = 0.0, mb0 = 0.0,
-         mb1 = 0.0;
-  for (int c = 2; c < nu; ++c) {
-    ms0 += M(0, c);
-    ms1 += M(1, c);
-    mb0 += M(0, c) * b_[c];
-    mb1 += M(1, c) * b_[c];
-  }
-  for (int r = 2; r < nu; ++r) {
-    double mb = 0.0;
-    for (int c = 2; c < nu; ++c) {
-      ang_ms += M(r, c);
-      mb += M(r, c) * b_[c];
-    }
-    ang_m0 += M(r, 0);
-    ang_m1 += M(r, 1);
-    ang_r += F_[r] - mb;
-  }
-  A << M(0, 0), M(0, 1), ms0, M(1, 0), M(1, 1), ms1, ang_m0, ang_m1, ang_ms;
-  rhs << F_[0] - mb0, F_[1] - mb1, ang_r;
-  const Eigen::Vector3d a = A.ldlt().solve(rhs);
-  udot_[0] = a[0];
-  udot_[1] = a[1];
-  for (int c = 2; c < nu; ++c) udot_[c] = a[2] + b_[c];
-  // Angular row of link i: (M u' - F)_i = tau_(i-1) - tau_i  (tau_0 = tau_N = 0).
-  double prev = 0.0;
-  for (int i = 0; i < n_ - 1; ++i) {
-    double res = -F_[2 + i];
-    for (int c = 0; c < nu; ++c) res += M(2 + i, c) * udot_[c];
-    tau_[i] = prev - res;
-    prev = tau_[i];
-    loads_[3 * n_ + i] = tau_[i];
+  // and the sum of the angular rows.  M is exactly symmetric (generated upper
+  // triangle, mirrored), so S^T M S takes its first two rows' sums for the third column.
+  switch (nu) {
+    case 4: reduce_and_solve<4>(); break;
+    case 5: reduce_and_solve<5>(); break;
+    case 6: reduce_and_solve<6>(); break;
+    case 7: reduce_and_solve<7>(); break;
+    case 8: reduce_and_solve<8>(); break;
+    default: reduce_and_solve<0>(); break;
   }
   ydot[0] = u_[0];
   ydot[1] = u_[1];
@@ -146,6 +170,51 @@ void Dynamics::prescribed(double t, const double* y, const FourierGait& gait, hy
   ydot[3] = udot_[0];
   ydot[4] = udot_[1];
   ydot[5] = udot_[2];
+}
+
+void Dynamics::solve3(double r0, double r1, double r2, double* x) const {
+  const Fac& f = fac_;
+  const double y1 = r1 - f.l10 * r0, y2 = r2 - f.l20 * r0 - f.l21 * y1;
+  x[2] = y2 / f.d2;
+  x[1] = y1 / f.d1 - f.l21 * x[2];
+  x[0] = r0 / f.d0 - f.l10 * x[1] - f.l20 * x[2];
+}
+
+void Dynamics::prescribed_pair(double t, const double* y, const FourierGait& gait, hydro::Regime a,
+                               hydro::Regime b, double* ydot_a, double* ydot_b, double* rate_a, double* rate_b) {
+  prescribed(t, y, gait, a, ydot_a);
+  switching_rates(rate_a);
+  // Branch b differs only in the fluke force R_N at H_N: its generalized force
+  // changes by V_j . dR with V_j = dv_HN/du_j = e_x, e_y, -l_k n_k (the arms of
+  // switching_rates), and the reduced 3x3 system keeps its matrix.
+  const HydroParams& h = robot_.hydro();
+  const RobotParams& r = robot_.robot();
+  const int i = n_ - 1;
+  double dRx = 0.0, dRy = 0.0;
+  if (h.fluke_force) {
+    const Vec2 e{sc_[2 * i + 1], sc_[2 * i]}, v{vh_[2 * i], vh_[2 * i + 1]};
+    const hydro::Vec2 fb = hydro::fluke_force(h, robot_.lift_slope(), r.area[i], h.C_N[i], v, e, b, blend_).force;
+    dRx = fb.x - loads_[3 * i];
+    dRy = fb.y - loads_[3 * i + 1];
+  }
+  double dang = 0.0;
+  for (int k = 0; k < n_; ++k) dang -= arm_[k] * (-sc_[2 * k] * dRx + sc_[2 * k + 1] * dRy);
+  double da[3];
+  solve3(dRx, dRy, dang, da);
+  for (int j = 0; j < 6; ++j) ydot_b[j] = ydot_a[j];
+  ydot_b[3] += da[0];
+  ydot_b[4] += da[1];
+  ydot_b[5] += da[2];
+  // switching_rates of branch b from its u' (then a's restored: the workspace
+  // stays that of branch a's evaluation).
+  const int nu = n_ + 2;
+  udot_[0] += da[0];
+  udot_[1] += da[1];
+  for (int c = 2; c < nu; ++c) udot_[c] += da[2];
+  switching_rates(rate_b);
+  udot_[0] = ydot_a[3];
+  udot_[1] = ydot_a[4];
+  for (int c = 2; c < nu; ++c) udot_[c] = ydot_a[5] + b_[c];
 }
 
 void Dynamics::torque_driven(const double* y, const double* tau, hydro::Regime regime, double* ydot) {

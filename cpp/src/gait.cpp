@@ -19,34 +19,81 @@ FourierGait::FourierGait(double omega, int harmonics, std::vector<double> coeffs
   for (double c : coeffs_)
     if (!std::isfinite(c)) throw std::invalid_argument("gait coefficients must be finite");
   joints_ = static_cast<int>(coeffs_.size() / width);
+  // Per harmonic k two rows of width_ (3 J rounded up to even) values, the
+  // coefficients of cos(k w t) and sin(k w t) in (theta_j, theta_j'/w, -theta_j''/w^2):
+  //   P = (a, k b, k^2 a) and Q = (b, -k a, k^2 b) for each joint j.
+  width_ = (3 * joints_ + 1) / 2 * 2;
+  table_.assign(2 * static_cast<std::size_t>(harmonics) * width_, 0.0);
+  for (int k = 1; k <= harmonics; ++k) {
+    double* P = table_.data() + 2 * static_cast<std::size_t>(k - 1) * width_;
+    double* Q = P + width_;
+    for (int j = 0; j < joints_; ++j) {
+      const double a = coeffs_[j * width + 2 * k - 1], b = coeffs_[j * width + 2 * k];
+      P[3 * j] = a;
+      P[3 * j + 1] = k * b;
+      P[3 * j + 2] = double(k) * k * a;
+      Q[3 * j] = b;
+      Q[3 * j + 1] = -k * a;
+      Q[3 * j + 2] = double(k) * k * b;
+    }
+  }
   static std::atomic<unsigned long> next_id{1};
   id_ = next_id++;
 }
 
 double FourierGait::period() const { return 2.0 * M_PI / omega_; }
 
-void FourierGait::eval(double t, double* theta, double* theta_dot, double* theta_ddot) const noexcept {
-  const int H = harmonics_, W = 2 * H + 1;
-  const double wt = omega_ * t;
-  const double c1 = std::cos(wt), s1 = std::sin(wt);
-  for (int j = 0; j < joints_; ++j) {
-    theta[j] = coeffs_[j * W];
-    theta_dot[j] = 0.0;
-    theta_ddot[j] = 0.0;
-  }
+namespace {
+
+// acc[i] += sum_k P_k[i] cos(k w t) + Q_k[i] sin(k w t) over i < W (W > 0 fixed
+// at compile time: one short vectorizable loop per harmonic).
+template <int Wc>
+void harmonic_sums(int H, int Wr, const double* __restrict row, double c1, double s1, double* __restrict out) {
+  const int W = Wc > 0 ? Wc : Wr;
+  double acc[Wc > 0 ? Wc : 1];
+  double* a = Wc > 0 ? acc : out;  // a local array the compiler keeps in registers
+  for (int i = 0; i < W; ++i) a[i] = 0.0;
   double ck = 1.0, sk = 0.0;
-  for (int k = 1; k <= H; ++k) {
+  for (int k = 1; k <= H; ++k, row += 2 * W) {
     const double cn = ck * c1 - sk * s1;
     sk = sk * c1 + ck * s1;
     ck = cn;
-    const double kw = k * omega_, kw2 = kw * kw;
-    for (int j = 0; j < joints_; ++j) {
-      const double a = coeffs_[j * W + 2 * k - 1], b = coeffs_[j * W + 2 * k];
-      const double v = a * ck + b * sk;
-      theta[j] += v;
-      theta_dot[j] += kw * (b * ck - a * sk);
-      theta_ddot[j] -= kw2 * v;
-    }
+    for (int i = 0; i < W; ++i) a[i] += row[i] * ck + row[W + i] * sk;
+  }
+  if (Wc > 0)
+    for (int i = 0; i < W; ++i) out[i] = a[i];
+}
+
+}  // namespace
+
+void FourierGait::eval(double t, double* theta, double* theta_dot, double* theta_ddot) const noexcept {
+  const int H = harmonics_, W = 2 * H + 1, J = joints_;
+  const double wt = omega_ * t;
+  const double c1 = std::cos(wt), s1 = std::sin(wt);
+  // theta = a0 + sum v_k, theta' = w sum k (b_k c_k - a_k s_k), theta'' = -w^2 sum k^2 v_k,
+  // v_k = a_k c_k + b_k s_k, with cos/sin(k w t) by the angle-addition recurrence.
+  constexpr int kMax = 48;
+  double stack[kMax];
+  std::vector<double> heap;
+  double* acc = stack;
+  if (width_ > kMax) {
+    heap.assign(width_, 0.0);
+    acc = heap.data();
+  }
+  const double* row = table_.data();
+  switch (width_) {
+    case 4: harmonic_sums<4>(H, width_, row, c1, s1, acc); break;
+    case 6: harmonic_sums<6>(H, width_, row, c1, s1, acc); break;
+    case 10: harmonic_sums<10>(H, width_, row, c1, s1, acc); break;
+    case 12: harmonic_sums<12>(H, width_, row, c1, s1, acc); break;
+    case 16: harmonic_sums<16>(H, width_, row, c1, s1, acc); break;
+    default: harmonic_sums<0>(H, width_, row, c1, s1, acc); break;
+  }
+  const double w2 = omega_ * omega_;
+  for (int j = 0; j < J; ++j) {
+    theta[j] = coeffs_[j * W] + acc[3 * j];
+    theta_dot[j] = omega_ * acc[3 * j + 1];
+    theta_ddot[j] = -w2 * acc[3 * j + 2];
   }
 }
 

@@ -18,6 +18,8 @@
 #include <boost/numeric/odeint/stepper/controlled_runge_kutta.hpp>
 #include <boost/numeric/odeint/stepper/runge_kutta_dopri5.hpp>
 
+#include "dop853_tableau.hpp"
+
 namespace robodolphin {
 
 void TorqueTable::validate(int expected_joints) const {
@@ -54,14 +56,16 @@ void TorqueTable::eval(double t, double* tau) const {
 
 Integrator integrator_from_name(const std::string& name) {
   if (name == "dopri5") return Integrator::Dopri5;
+  if (name == "dop853") return Integrator::Dop853;
   if (name == "cvode") return Integrator::Cvode;
   if (name == "rk4") return Integrator::Rk4;
-  throw std::invalid_argument("integrator must be 'dopri5', 'cvode' or 'rk4', got '" + name + "'");
+  throw std::invalid_argument("integrator must be 'dopri5', 'dop853', 'cvode' or 'rk4', got '" + name + "'");
 }
 
 const char* integrator_name(Integrator integrator) {
   switch (integrator) {
     case Integrator::Dopri5: return "dopri5";
+    case Integrator::Dop853: return "dop853";
     case Integrator::Cvode: return "cvode";
     default: return "rk4";
   }
@@ -153,6 +157,15 @@ struct System {
   double g_now = 0.0;
   void branch_rates(double t, const double* y, int k) {
     double rate[3], g[3];
+    if (opt.mode == Mode::Prescribed) {
+      double rate_b[3];
+      dyn.prescribed_pair(t, y, gait, kSurface[k].a, kSurface[k].b, f_a.data(), f_b.data(), rate, rate_b);
+      gdot_a = rate[k];
+      gdot_b = rate_b[k];
+      dyn.switching_functions(g);
+      g_now = g[k];
+      return;
+    }
     eval(t, y, kSurface[k].a, f_a.data());
     dyn.switching_rates(rate);
     gdot_a = rate[k];
@@ -743,26 +756,182 @@ double brent_max(F&& f, double a, double b, double tol) {
   return -fx;
 }
 
+// The one-step methods behind run_onestep.  A method attempts a step of size
+// dt from (t, y, y'); on acceptance it fills (yn, yn') and sets dt to the next
+// step's size, on rejection dt to the retry's.  Its Dense (after prepare())
+// interpolates the last accepted step.
+
+// Dormand-Prince 5(4): Boost.Odeint's stepper, error control (max norm of
+// err / (atol + rtol (|y| + h |y'|))) and dense output (Shampine's 4th-order
+// continuous extension, free: it reuses the stages).
 template <int NY>
-void run_dopri5(System& sys, const SimOptions& opt, double T, const std::vector<Stop>& stops,
-                const std::vector<double>& y0v, Recorder& rec, std::vector<double>& boundary_x, SimResult& res,
-                CycleFigures* figures) {
-  namespace ode = boost::numeric::odeint;
+struct OdeintDopri5 {
   using State = std::array<double, NY>;
-  using Stepper = ode::runge_kutta_dopri5<State>;
-  using Checker = ode::default_error_checker<typename Stepper::value_type, typename Stepper::algebra_type,
-                                             typename Stepper::operations_type>;
-  using Controlled = ode::controlled_runge_kutta<Stepper, Checker>;
+  using Stepper = boost::numeric::odeint::runge_kutta_dopri5<State>;
+  using Checker = boost::numeric::odeint::default_error_checker<
+      typename Stepper::value_type, typename Stepper::algebra_type, typename Stepper::operations_type>;
+  using Controlled = boost::numeric::odeint::controlled_runge_kutta<Stepper, Checker>;
+  struct Dense {
+    Stepper stepper;  // holds the stages k3..k6
+    State y0, dy0, y1, dy1;
+    double t0 = 0.0, t1 = 0.0;
+    void calc(double s, State& out) const { stepper.calc_state(s, out, y0, dy0, t0, y1, dy1, t1); }
+  };
+  Controlled ctrl;
+  Dense dense;
+  explicit OdeintDopri5(const SimOptions& opt) : ctrl(Checker(opt.atol, opt.rtol, 1.0, 1.0)) {}
+  template <class F>
+  bool attempt(F& f, double t, const State& y, const State& dy, double& dt, State& yn, State& dyn) {
+    double tt = t;
+    return ctrl.try_step(f, y, dy, tt, yn, dyn, dt) == boost::numeric::odeint::success;
+  }
+  // The accepted step [t, t1] (t1 = its end, exactly t_end for the last).
+  void accepted(double t, double t1, double /*h*/, const State& y, const State& dy, const State& yn, const State& dyn) {
+    dense.stepper = ctrl.stepper();
+    dense.y0 = y;
+    dense.dy0 = dy;
+    dense.y1 = yn;
+    dense.dy1 = dyn;
+    dense.t0 = t;
+    dense.t1 = t1;
+  }
+  template <class F>
+  const Dense& prepare(F&) { return dense; }
+  static constexpr double kStagesPerStep = 6;
+};
+
+// Dormand-Prince 8(5,3) (Hairer's DOP853, as in SciPy): 12 stages, error
+// estimate from the 5th- and 3rd-order embedded pairs (RMS norm of
+// err / (atol + rtol max(|y|, |yn|))), 7th-order dense output for 3 more
+// stages, computed only for the steps that need it.
+template <int NY>
+struct Dop853 {
+  using State = std::array<double, NY>;
+  struct Dense {
+    double t0 = 0.0, h = 1.0;
+    State y0;
+    State F[dop853::kInterpolatorPower];
+    void calc(double s, State& out) const {
+      const double x = (s - t0) / h;
+      out.fill(0.0);
+      for (int i = 0; i < dop853::kInterpolatorPower; ++i) {
+        const State& Fi = F[dop853::kInterpolatorPower - 1 - i];
+        const double m = i % 2 == 0 ? x : 1.0 - x;
+        for (int j = 0; j < NY; ++j) out[j] = (out[j] + Fi[j]) * m;
+      }
+      for (int j = 0; j < NY; ++j) out[j] += y0[j];
+    }
+  };
+  double rtol, atol;
+  bool rejected = false, ready = false;
+  State K[dop853::kStagesExtended];
+  State y1;
+  Dense dense;
+  explicit Dop853(const SimOptions& opt) : rtol(opt.rtol), atol(opt.atol) {}
+
+  template <class F>
+  bool attempt(F& f, double t, const State& y, const State& dy, double& dt, State& yn, State& dyn) {
+    using namespace dop853;
+    K[0] = dy;
+    State tmp;
+    for (int s = 1; s < kStages; ++s) {
+      for (int j = 0; j < NY; ++j) {
+        double acc = 0.0;
+        for (int r = 0; r < s; ++r) acc += A[s][r] * K[r][j];
+        tmp[j] = y[j] + dt * acc;
+      }
+      f(tmp, K[s], t + C[s] * dt);
+    }
+    for (int j = 0; j < NY; ++j) {
+      double acc = 0.0;
+      for (int r = 0; r < kStages; ++r) acc += B[r] * K[r][j];
+      yn[j] = y[j] + dt * acc;
+    }
+    f(yn, K[kStages], t + dt);
+    dyn = K[kStages];
+    double e5 = 0.0, e3 = 0.0;
+    for (int j = 0; j < NY; ++j) {
+      double a5 = 0.0, a3 = 0.0;
+      for (int r = 0; r <= kStages; ++r) {
+        a5 += E5[r] * K[r][j];
+        a3 += E3[r] * K[r][j];
+      }
+      const double sc = atol + rtol * std::max(std::fabs(y[j]), std::fabs(yn[j]));
+      a5 /= sc;
+      a3 /= sc;
+      e5 += a5 * a5;
+      e3 += a3 * a3;
+    }
+    const double err = (e5 == 0.0 && e3 == 0.0) ? 0.0 : std::fabs(dt) * e5 / std::sqrt((e5 + 0.01 * e3) * NY);
+    if (!(err < 1.0)) {
+      rejected = true;
+      dt *= std::isfinite(err) ? std::max(0.2, 0.9 * std::pow(err, -1.0 / 8)) : 0.2;
+      return false;
+    }
+    double factor = err == 0.0 ? 10.0 : std::min(10.0, 0.9 * std::pow(err, -1.0 / 8));
+    if (rejected) factor = std::min(1.0, factor);
+    rejected = false;
+    dt *= factor;
+    return true;
+  }
+  void accepted(double t, double /*t1*/, double h, const State& y, const State&, const State& yn, const State&) {
+    dense.t0 = t;
+    dense.h = h;
+    dense.y0 = y;
+    y1 = yn;
+    ready = false;
+  }
+  template <class F>
+  const Dense& prepare(F& f) {
+    using namespace dop853;
+    if (ready) return dense;
+    const double h = dense.h;
+    const State& y0 = dense.y0;
+    State tmp;
+    for (int s = kStages + 1; s < kStagesExtended; ++s) {
+      for (int j = 0; j < NY; ++j) {
+        double acc = 0.0;
+        for (int r = 0; r < s; ++r) acc += A[s][r] * K[r][j];
+        tmp[j] = y0[j] + h * acc;
+      }
+      f(tmp, K[s], dense.t0 + C[s] * h);
+    }
+    for (int j = 0; j < NY; ++j) {
+      const double d = y1[j] - y0[j];
+      dense.F[0][j] = d;
+      dense.F[1][j] = h * K[0][j] - d;
+      dense.F[2][j] = 2 * d - h * (K[kStages][j] + K[0][j]);
+    }
+    for (int i = 0; i < kInterpolatorPower - 3; ++i)
+      for (int j = 0; j < NY; ++j) {
+        double acc = 0.0;
+        for (int r = 0; r < kStagesExtended; ++r) acc += D[i][r] * K[r][j];
+        dense.F[3 + i][j] = h * acc;
+      }
+    ready = true;
+    return dense;
+  }
+  static constexpr double kStagesPerStep = 12;
+};
+
+// One main stepping loop for the one-step methods: the fluke branch frozen
+// between located crossings (Brent on the dense output, the step ended at the
+// crossing, the method restarted there at no cost), outputs interpolated.
+template <int NY, class Method>
+void run_onestep(System& sys, const SimOptions& opt, double T, const std::vector<Stop>& stops,
+                 const std::vector<double>& y0v, Recorder& rec, std::vector<double>& boundary_x, SimResult& res,
+                 CycleFigures* figures) {
+  using State = std::array<double, NY>;
+  using Dense = typename Method::Dense;
   // One accepted step of the last period: its interpolant and the branch it used.
   struct Segment {
-    double ta, tb, lo, hi;  // the step [ta, tb]; its part [lo, hi] in the last period, up to an event
-    State y0, dy0, y1, dy1;
-    Stepper stepper;        // holds the stages the interpolant needs
+    double lo, hi;  // the part of the step in the last period, up to an event
+    Dense dense;
     hydro::Regime regime;
     int surface;
   };
-
-  Controlled ctrl(Checker(opt.atol, opt.rtol, 1.0, 1.0));
+  const char* name = integrator_name(opt.integrator);
+  Method method(opt);
   long nfe = 0;
   bool finite = true;
   auto f = [&](const State& y, State& dy, double t) {
@@ -776,7 +945,7 @@ void run_dopri5(System& sys, const SimOptions& opt, double T, const std::vector<
   auto fail = [&](const std::string& what, double when) {
     std::ostringstream os;
     os.precision(10);
-    os << "dopri5: " << what << " at t = " << when << " s";
+    os << name << ": " << what << " at t = " << when << " s";
     throw SimulationError(os.str(), when);
   };
   sys.regime = opt.locate_stall ? sys.regime_at(t, y.data()) : hydro::Regime::Auto;
@@ -801,38 +970,40 @@ void run_dopri5(System& sys, const SimOptions& opt, double T, const std::vector<
     const double room = t_end - t;
     const double want = std::min(h, hmax);
     const bool last = want >= room;
-    double dt = last ? room : want, tt = t;
+    const double used = last ? room : want;
+    double dt = used;
     finite = true;
-    const ode::controlled_step_result r = ctrl.try_step(f, y, dy, tt, yn, dyn, dt);
+    const bool ok = method.attempt(f, t, y, dy, dt, yn, dyn);
     if (!finite) {
       // A trial stage left the region where the loads are finite: shorten the step.
       h = 0.25 * want;
       if (++bad > 60) fail("non-finite derivative", t);
       continue;
     }
-    if (r == ode::fail) {
+    if (!ok) {
       h = dt;
       if (!(h > 1e-14 * std::max(1.0, std::fabs(t)))) fail("step size underflow", t);
       continue;
     }
     bad = 0;
-    const double t_new = last ? t_end : tt;
+    const double t_new = last ? t_end : t + used;
     h = last ? std::max(h, dt) : dt;
     ++steps;
     sys.cached_roots(gn);  // the last stage evaluated at (t_new, yn)
+    method.accepted(t, t_new, used, y, dy, yn, dyn);
 
-    auto interp = [&](double s, State& out) { ctrl.stepper().calc_state(s, out, y, dy, t, yn, dyn, t_new); };
     double t_stop = t_new;
     bool event = false;
     int dir[System::kRoots] = {0, 0, 0};
     if (opt.locate_stall) {
       double at[System::kRoots];
-      const double tol = 4 * std::numeric_limits<double>::epsilon() * (std::fabs(t_new) + (t_new - t)) * 25;
+      const double tol = 100 * std::numeric_limits<double>::epsilon() * (std::fabs(t_new) + (t_new - t));
       for (int k = 0; k < System::kRoots; ++k) {
         at[k] = std::numeric_limits<double>::infinity();
         if (!crosses(g[k], gn[k])) continue;
+        const Dense& dense = method.prepare(f);
         auto phi = [&](double s) {
-          interp(s, yi);
+          dense.calc(s, yi);
           double gg[System::kRoots];
           sys.roots(s, yi.data(), gg);
           return gg[k];
@@ -851,16 +1022,16 @@ void run_dopri5(System& sys, const SimOptions& opt, double T, const std::vector<
       if (!event && s.t == t_new) {
         emit(s, yn.data());
       } else {
-        interp(s.t, yi);
+        method.prepare(f).calc(s.t, yi);
         emit(s, yi.data());
       }
       since_stop = 0;
       events = 0;
     }
     if (figures && t_stop > t_from)
-      segs.push_back({t, t_new, std::max(t, t_from), t_stop, y, dy, yn, dyn, ctrl.stepper(), sys.regime, sys.surface});
+      segs.push_back({std::max(t, t_from), t_stop, method.prepare(f), sys.regime, sys.surface});
     if (event) {
-      interp(t_stop, yi);
+      method.prepare(f).calc(t_stop, yi);
       if (++events > kMaxEventsPerStop)
         fail("more than " + std::to_string(kMaxEventsPerStop) +
                  " stall events before the next output time: the fluke force chatters",
@@ -901,7 +1072,7 @@ void run_dopri5(System& sys, const SimOptions& opt, double T, const std::vector<
     sys.regime = sg.regime;
     sys.surface = sg.surface;
     State ys;
-    sg.stepper.calc_state(s, ys, sg.y0, sg.dy0, sg.ta, sg.y1, sg.dy1, sg.tb);
+    sg.dense.calc(s, ys);
     sys.rhs(s, ys.data(), sys.scratch.data(), true);
     const Dynamics& d = sys.dyn;
     for (int k = 0; k < nj; ++k) {
@@ -1043,13 +1214,19 @@ SimResult simulate(const Robot& robot, const FourierGait& gait, const SimOptions
   } else {
     if (opt.dense_figures) dense = &figures;
     const std::vector<Stop> stops = build_stops(opt, res.period);
+    const bool dop = opt.integrator == Integrator::Dop853;
     switch (sys.size()) {
-#define RD_DOPRI5(NY) \
-  case NY: run_dopri5<NY>(sys, opt, res.period, stops, y0, rec, boundary_x, res, dense); break;
-      RD_DOPRI5(6) RD_DOPRI5(8) RD_DOPRI5(10) RD_DOPRI5(12) RD_DOPRI5(14) RD_DOPRI5(16) RD_DOPRI5(18) RD_DOPRI5(20)
-#undef RD_DOPRI5
+#define RD_ONESTEP(NY)                                                                          \
+  case NY:                                                                                      \
+    if (dop) run_onestep<NY, Dop853<NY>>(sys, opt, res.period, stops, y0, rec, boundary_x, res, dense); \
+    else run_onestep<NY, OdeintDopri5<NY>>(sys, opt, res.period, stops, y0, rec, boundary_x, res, dense); \
+    break;
+      RD_ONESTEP(6) RD_ONESTEP(8) RD_ONESTEP(10) RD_ONESTEP(12) RD_ONESTEP(14) RD_ONESTEP(16) RD_ONESTEP(18)
+      RD_ONESTEP(20)
+#undef RD_ONESTEP
       default:
-        throw std::invalid_argument("dopri5 is compiled for states of 6 to 20 entries (torque-driven chains of 2 to 8 links); "
+        throw std::invalid_argument(std::string(integrator_name(opt.integrator)) +
+                                    " is compiled for states of 6 to 20 entries (torque-driven chains of 2 to 8 links); "
                                     "use integrator 'cvode' for this one (" + std::to_string(sys.size()) + ")");
     }
   }

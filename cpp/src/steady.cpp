@@ -195,9 +195,9 @@ SteadyResult steady_state(const Robot& robot, const FourierGait& gait, const Ste
     if (last_J.squaredNorm() > 0) out.jacobian.assign(last_J.data(), last_J.data() + 16);
     if (res <= so.tol) {
       out.status = by_newton ? SteadyStatus::Newton : SteadyStatus::Integration;
-      // Cycle figures from one period on the converged cycle: Dopri5 from its
-      // dense output, CVODE from recorded samples.
-      const bool dense = so.integrator == Integrator::Dopri5;
+      // Cycle figures from one period on the converged cycle: the one-step
+      // methods from their dense output, CVODE from recorded samples.
+      const bool dense = so.integrator == Integrator::Dopri5 || so.integrator == Integrator::Dop853;
       const SimResult c = dense ? pm.run(z.data(), 1.0, false, 1, true)
                                 : pm.run(z.data(), 1.0, true, so.samples_per_period);
       out.mean_speed = c.mean_speed;
@@ -270,8 +270,9 @@ std::vector<SweepRecord> sweep(const Robot& robot, const FourierGait& base, cons
             so.periods = opt.from_rest_periods;
             so.record = false;
             so.y0.clear();
-            // Dopri5's last-period figures come from its dense output: no samples needed.
-            if (so.integrator == Integrator::Dopri5 && so.dense_figures) so.samples_per_period = 1;
+            // A one-step method's last-period figures come from its dense output: no samples needed.
+            if ((so.integrator == Integrator::Dopri5 || so.integrator == Integrator::Dop853) && so.dense_figures)
+              so.samples_per_period = 1;
             const SimResult r = simulate(robot, g, so);
             rec.mean_speed_from_rest = r.mean_speed;
             rec.torque_amplitude_from_rest = r.torque_amplitude;

@@ -26,6 +26,13 @@ class Dynamics {
   void prescribed(double t, const double* y, const FourierGait& gait, hydro::Regime regime,
                   double* ydot);
 
+  // Both fixed branches a and b of the fluke force at one state (the sliding
+  // blend needs both): a by a full evaluation, b from it by linearity in the
+  // fluke force (about a fifth of an evaluation).  rate_a, rate_b: the
+  // switching_rates of each (3 entries).  Leaves the workspace of branch a.
+  void prescribed_pair(double t, const double* y, const FourierGait& gait, hydro::Regime a, hydro::Regime b,
+                       double* ydot_a, double* ydot_b, double* rate_a, double* rate_b);
+
   // Torque-driven mode.  y = (q, u), 2(N+2) entries; tau has N-1 entries.
   void torque_driven(const double* y, const double* tau, hydro::Regime regime, double* ydot);
 
@@ -68,6 +75,13 @@ class Dynamics {
 
  private:
   void set_prescribed_state(double t, const double* y, const FourierGait& gait);
+  // The reduced 3x3 system of the prescribed mode, factored by prescribed().
+  struct Fac {
+    double d0 = 1, d1 = 1, d2 = 1, l10 = 0, l20 = 0, l21 = 0;
+  } fac_;
+  void solve3(double r0, double r1, double r2, double* x) const;
+  template <int NU>
+  void reduce_and_solve();
   void compute_loads(hydro::Regime regime);
 
   const Robot& robot_;

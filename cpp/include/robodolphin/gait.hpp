@@ -39,6 +39,9 @@ class FourierGait {
   int harmonics_;
   int joints_;
   std::vector<double> coeffs_;
+  // eval's coefficient table (see gait.cpp): per harmonic two rows of width_ values.
+  std::vector<double> table_;
+  int width_ = 0;
   unsigned long id_;
 };
 
