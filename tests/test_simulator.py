@@ -33,6 +33,11 @@ MASS_POINTS = ("O1", "G2", "G3", "G4")   # mass centres of links 1..4
 HYDRO_POINTS = ("O1", "H2", "H3", "H4")  # points where the link loads act
 
 
+# The integrators the conservation, energy and round-trip checks run under:
+# CVODE (the reference) and the default one-step method.
+INTEGRATORS = ["cvode", "dopri5"]
+
+
 def sine_gait():
     return _core.FourierGait.sinusoids(OMEGA, SINE_AMP, SINE_PHASE)
 
@@ -183,9 +188,10 @@ def zero_momentum_head_speeds(robot, gait):
     return np.linalg.solve(J, -f0)
 
 
+@pytest.mark.parametrize("integrator", INTEGRATORS)
 @pytest.mark.parametrize("gait_name", ["fitted", "sine"])
 @pytest.mark.parametrize("start", ["zero-momentum", "rest"])
-def test_vacuum_prescribed_conserves_momentum(vac_cfg, vac_robot, fitted, gait_name, start):
+def test_vacuum_prescribed_conserves_momentum(vac_cfg, vac_robot, fitted, gait_name, start, integrator):
     gait, core = gait_pair(gait_name, fitted)
     periods = 10
     if start == "zero-momentum":
@@ -197,7 +203,7 @@ def test_vacuum_prescribed_conserves_momentum(vac_cfg, vac_robot, fitted, gait_n
     # error, not model error): after 10 periods it is up to 1.2e-8 relative at
     # rtol 1e-11, 7e-10 at 1e-12 and 2.5e-10 at 1e-13 (used here, ~9000 RHS calls).
     res = rd.simulate(vac_cfg, robot=vac_robot, gait=gait, periods=periods, samples_per_period=50,
-                      rtol=1e-13, atol=1e-15, y0=y0)
+                      rtol=1e-13, atol=1e-15, y0=y0, integrator=integrator)
     assert len(res.t) == periods * 50 + 1
     P0, H0, rc0, *_ = momenta(vac_robot, res.q[0], res.u[0])
     if start == "zero-momentum":
@@ -219,7 +225,8 @@ def test_vacuum_prescribed_conserves_momentum(vac_cfg, vac_robot, fitted, gait_n
     assert np.ptp(res.q[:, 2]) > 0.05 and np.ptp(res.u[:, 1]) > 0.02
 
 
-def test_vacuum_torque_driven_conserves_momentum(vac_cfg, vac_robot):
+@pytest.mark.parametrize("integrator", INTEGRATORS)
+def test_vacuum_torque_driven_conserves_momentum(vac_cfg, vac_robot, integrator):
     """Free chain, arbitrary joint torques: internal torques cannot change P or H."""
     gait = sine_gait()
     T = gait.period
@@ -229,7 +236,7 @@ def test_vacuum_torque_driven_conserves_momentum(vac_cfg, vac_robot):
     tt = np.linspace(0.0, 3 * T, 601)
     tau = np.column_stack([0.02 * np.sin(OMEGA * tt + k) for k in range(3)])
     res = rd.simulate(vac_cfg, robot=vac_robot, gait=gait, periods=3, samples_per_period=50,
-                      rtol=1e-12, atol=1e-14, y0=np.r_[q0, u0], torques=(tt, tau))
+                      rtol=1e-12, atol=1e-14, y0=np.r_[q0, u0], torques=(tt, tau), integrator=integrator)
     np.testing.assert_allclose(res.q[0], q0, rtol=0, atol=0)
     P0, H0, rc0, *_ = momenta(vac_robot, q0, u0)
     for t, q, u in zip(res.t, res.q, res.u):
@@ -248,23 +255,25 @@ def test_vacuum_torque_driven_conserves_momentum(vac_cfg, vac_robot):
 # --------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def steady_fitted(cfg, robot, fitted):
-    """60 periods from rest with the fitted gait: the grazing (sliding) steady cycle."""
-    return rd.simulate(cfg, robot=robot, gait=fitted[0], periods=60)
+    """60 periods from rest with the fitted gait (CVODE): the grazing (sliding) steady cycle."""
+    return rd.simulate(cfg, robot=robot, gait=fitted[0], periods=60, integrator="cvode")
 
 
+@pytest.mark.parametrize("integrator", INTEGRATORS)
 @pytest.mark.parametrize("case", ["fitted-rest", "sine-rest", "fitted-steady"])
-def test_energy_balance(cfg, robot, fitted, steady_fitted, case):
+def test_energy_balance(cfg, robot, fitted, steady_fitted, case, integrator):
     """KE(t_k+2) - KE(t_k) = integral of (joint power + load power) (Simpson)."""
     spp = 2000
     if case == "fitted-steady":
         T = fitted[1].period
         res = rd.simulate(cfg, robot=robot, gait=fitted[0], periods=1, samples_per_period=spp,
-                          t0=60 * T, y0=steady_fitted.summary["y_end"], rtol=1e-11, atol=1e-13)
+                          t0=60 * T, y0=steady_fitted.summary["y_end"], rtol=1e-11, atol=1e-13,
+                          integrator=integrator)
         assert (res.branch == 2).sum() > 50, "the steady cycle should slide on the stall boundary"
     else:
         gait = fitted[0] if case.startswith("fitted") else sine_gait()
         res = rd.simulate(cfg, robot=robot, gait=gait, periods=3, samples_per_period=spp,
-                          rtol=1e-11, atol=1e-13)
+                          rtol=1e-11, atol=1e-13, integrator=integrator)
     t, ke = res.t, res.kinetic_energy
     pw = res.power + res.load_power
     apw = np.abs(res.power) + np.abs(res.load_power)
@@ -352,9 +361,10 @@ def refined_sample_times(res, sub=1000):
 NO_FLUKE = ["hydro.fluke_force=false"]
 
 
+@pytest.mark.parametrize("integrator", INTEGRATORS)
 @pytest.mark.parametrize("overrides", [[], ['hydro.plate_model="sin"'], NO_FLUKE],
                          ids=["default-hydro", "sin-plate", "no-fluke"])
-def test_torque_round_trip(fitted, overrides):
+def test_torque_round_trip(fitted, overrides, integrator):
     """Torques of a prescribed run from rest, fed to the torque-driven mode from
     (q(0), u(0)), reproduce x, y, theta_1..theta_4 and u1..u3 to 1e-6 over 5 periods.
 
@@ -373,7 +383,7 @@ def test_torque_round_trip(fitted, overrides):
     c = rd.load_config(overrides=overrides)
     r = rd.config_robot(c)
     gait = rd.config_gait(c, 1.0, 0.0)
-    P, spp, tol = 5, 8000, dict(rtol=1e-11, atol=1e-13)
+    P, spp, tol = 5, 8000, dict(rtol=1e-11, atol=1e-13, integrator=integrator)
     pres = rd.simulate(c, robot=r, gait=gait, periods=P, samples_per_period=spp, **tol)
     if overrides != NO_FLUKE:
         assert discontinuity_mask(pres).sum() >= 10  # the run crosses the stall switch
@@ -558,7 +568,8 @@ def cvode_rk4_runs(cfg, robot, fitted, steady_fitted):
     runs = {}
     for name in ("sine", "fitted"):
         gait = fitted[0] if name == "fitted" else sine_gait()
-        cv = steady_fitted if name == "fitted" else rd.simulate(cfg, robot=robot, gait=gait, periods=60)
+        cv = steady_fitted if name == "fitted" else rd.simulate(cfg, robot=robot, gait=gait, periods=60,
+                                                               integrator="cvode")
         rk = rd.simulate(cfg, robot=robot, gait=gait, periods=60, integrator="rk4", rk4_steps_per_period=4000)
         runs[name] = (cv, rk)
     return runs
@@ -594,7 +605,7 @@ def test_cvode_matches_rk4_recorded_torque_amplitude_fitted(cfg, robot, fitted):
     mean power."""
     n, win = 4000, 40
     kw = dict(robot=robot, gait=fitted[0], periods=60, samples_per_period=n)
-    cv = rd.simulate(cfg, **kw)
+    cv = rd.simulate(cfg, integrator="cvode", **kw)
     rk = rd.simulate(cfg, integrator="rk4", rk4_steps_per_period=16000, **kw)
 
     def windowed_amplitude(res):
@@ -617,7 +628,7 @@ def test_cvode_filippov_torque_is_rk4_effective_torque(cfg, robot, fitted, stead
     T = core.period
     rk = rd.simulate(cfg, robot=robot, gait=fitted[0], periods=60, integrator="rk4",
                      rk4_steps_per_period=n, samples_per_period=n)
-    cv = rd.simulate(cfg, robot=robot, gait=fitted[0], periods=60, samples_per_period=n)
+    cv = rd.simulate(cfg, robot=robot, gait=fitted[0], periods=60, samples_per_period=n, integrator="cvode")
     np.testing.assert_allclose(cv.t, rk.t, rtol=1e-12)
     h = T / n
     ks = np.arange(len(rk.t) - n - 1, len(rk.t) - 1)  # last period
@@ -855,7 +866,9 @@ def test_bad_inputs_give_clear_errors(cfg, robot, fitted):
 # --------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def short_run(cfg, robot, fitted):
-    return rd.simulate(cfg, robot=robot, gait=fitted[0], periods=3, samples_per_period=40)
+    # CVODE: its last-period figures come from the samples (test_summary_fields);
+    # the one-step methods' dense figures are checked in test_integrators.py.
+    return rd.simulate(cfg, robot=robot, gait=fitted[0], periods=3, samples_per_period=40, integrator="cvode")
 
 
 def test_sample_count_and_times(cfg, robot, fitted, short_run):

@@ -29,11 +29,13 @@ _PAPER_TOML = resources.files(__package__).joinpath("configs", "paper.toml")
 _SIM_DEFAULTS = {
     "periods": 60,             # from-rest run length, gait periods
     "samples_per_period": 50,  # output samples per period
-    "rtol": 1e-8,              # CVODE relative tolerance
-    "atol": 1e-10,             # CVODE absolute tolerance
-    "integrator": "cvode",     # "cvode" | "rk4"
+    "rtol": 1e-8,              # integrator relative tolerance
+    "atol": 1e-10,             # integrator absolute tolerance
+    "integrator": "dopri5",    # "dopri5" | "dop853" | "cvode" (reference) | "rk4" (hard switch)
     "rk4_steps_per_period": 4000,
 }
+
+_INTEGRATORS = ("dopri5", "dop853", "cvode", "rk4")
 
 _ROBOT_KEYS = ("mass", "length", "inertia", "area", "mass_centre", "hydro_centre")
 _HYDRO_KEYS = (
@@ -164,8 +166,8 @@ def validate(cfg: dict) -> None:
         v = s[k]
         if isinstance(v, bool) or not isinstance(v, int) or v < 1:
             raise ConfigError(f"sim.{k} must be a positive integer, got {v!r}")
-    if s["integrator"] not in ("cvode", "rk4"):
-        raise ConfigError(f"sim.integrator must be \"cvode\" or \"rk4\", got {s['integrator']!r}")
+    if s["integrator"] not in _INTEGRATORS:
+        raise ConfigError(f"sim.integrator must be one of {', '.join(map(repr, _INTEGRATORS))}, got {s['integrator']!r}")
     g = cfg["gait"]
     k_amp = _number("gait.k_amp", g["k_amp"])
     if k_amp < 0:

@@ -87,6 +87,7 @@ class SweepSettings:
     steady_rtol: float = 1e-9
     steady_atol: float = 1e-11
     steady_tol: float = 1e-8
+    integrator: str = "dopri5"  # "dopri5" | "dop853" | "cvode" (from-rest runs and the steady solver)
     # Points per chunk: the unit of resume and of Dask work.  In steady-only
     # sweeps each run of equal k_amp inside a chunk is a warm-start chain, so
     # the chunking is part of what defines the numbers (never the thread count).
@@ -111,6 +112,7 @@ def settings_from_config(cfg: dict, objective: str = "steady", both: bool = True
         from_rest_periods=float(s["periods"]),
         rtol=float(s["rtol"]),
         atol=float(s["atol"]),
+        integrator=str(s["integrator"]),
         chunk=chunk or SweepSettings.chunk,
     )
 
@@ -184,7 +186,7 @@ def evaluate_points(
         steady=settings.steady, from_rest=settings.from_rest,
         from_rest_periods=settings.from_rest_periods, rtol=settings.rtol, atol=settings.atol,
         steady_rtol=settings.steady_rtol, steady_atol=settings.steady_atol,
-        steady_tol=settings.steady_tol, threads=threads, chain=chain,
+        steady_tol=settings.steady_tol, threads=threads, chain=chain, integrator=settings.integrator,
     )
     rows = [_row(r, robot.total_mass, robot.links - 1) for r in recs]
     # The row keeps the requested psi exactly (not radians round-tripped).
