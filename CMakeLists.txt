@@ -14,9 +14,9 @@ find_package(SUNDIALS REQUIRED)
 find_path(RD_ODEINT_INCLUDE boost/numeric/odeint.hpp REQUIRED)
 # Debian's SUNDIALS 6 exports cvode_shared; SUNDIALS 7 adds the SUNDIALS::cvode alias.
 if(TARGET SUNDIALS::cvode)
-  set(RD_CVODE SUNDIALS::cvode)
+  set(RD_CVODE SUNDIALS::cvode SUNDIALS::arkode)
 else()
-  set(RD_CVODE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+  set(RD_CVODE SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
                SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared)
 endif()
 
@@ -48,6 +48,9 @@ target_include_directories(robodolphin_core PUBLIC
 target_include_directories(robodolphin_core SYSTEM PRIVATE "${RD_ODEINT_INCLUDE}")
 target_link_libraries(robodolphin_core PUBLIC Eigen3::Eigen ${RD_CVODE})
 target_compile_options(robodolphin_core PRIVATE -Wall -Wextra -Werror=return-type)
+# The gait's sums are also built for AVX2 (target_clones, chosen at run time);
+# without FMA contraction both builds give the same numbers.
+set_source_files_properties("${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/gait.cpp" PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 find_package(Threads REQUIRED)
 target_link_libraries(robodolphin_core PUBLIC Threads::Threads)
 

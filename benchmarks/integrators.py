@@ -143,9 +143,12 @@ class Setup:
         self.period = self.gait_py.period
 
 
-def sim60(S, integrator, rtol=RTOL, atol=ATOL, periods=60.0, **kw):
+def sim60(S, integrator, rtol=RTOL, atol=ATOL, periods=60.0, recorded=False, **kw):
+    """The run from rest; recorded: 50 samples per period kept (benchmarks/run.py section b's call),
+    else the summary only (what a sweep point runs)."""
+    rec = dict(record=True, samples_per_period=50) if recorded else dict(record=False, samples_per_period=1)
     return _core.simulate(S.robot, S.gait, periods=periods, integrator=integrator, rtol=rtol, atol=atol,
-                          record=False, samples_per_period=1, **kw)
+                          **rec, **kw)
 
 
 # ----------------------------------------------------------------------------- sections
@@ -165,7 +168,10 @@ RUN60 = [  # (label, integrator, rtol, extra)
     ("dopri5 rtol 1e-8 (after: the default)", "dopri5", 1e-8, {}),
     ("dopri5 rtol 1e-9", "dopri5", 1e-9, {}),
     ("dop853 rtol 1e-9", "dop853", 1e-9, {}),
+    ("arkode (ERKStep, Dormand-Prince 5(4)) rtol 1e-8", "arkode", 1e-8, {}),
     ("rk4 4000 steps/period (hard switch)", "rk4", 1e-8, {"rk4_steps_per_period": 4000}),
+    ("cvode rtol 1e-8, 50 samples/period recorded (run.py section b)", "cvode", 1e-8, {"recorded": True}),
+    ("dopri5 rtol 1e-8, 50 samples/period recorded (run.py section b)", "dopri5", 1e-8, {"recorded": True}),
 ]
 
 
@@ -184,6 +190,7 @@ def sec_run60(S, quick):
     b = out["runs"][RUN60[0][0]]["wall_s_median"]
     a = out["runs"][RUN60[1][0]]["wall_s_median"]
     out["speedup_default"] = b / a
+    out["speedup_recorded"] = out["runs"][RUN60[6][0]]["wall_s_median"] / out["runs"][RUN60[7][0]]["wall_s_median"]
     return out
 
 
@@ -335,6 +342,7 @@ WP_METHODS = {  # label -> (integrator, list of rtol or RK4 steps per period)
     "dopri5": ("dopri5", [1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11]),
     "dop853": ("dop853", [1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12]),
     "CVODE (Adams)": ("cvode", [1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11]),
+    "ARKODE ERKStep (DP5)": ("arkode", [1e-6, 1e-7, 1e-8, 1e-9, 1e-10]),
     "RK4, hard switch": ("rk4", [500, 1000, 2000, 4000, 8000, 16000]),
 }
 
@@ -382,7 +390,8 @@ def plot_work_precision(wp: dict, path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7.0, 4.6))
-    markers = {"dopri5": "o-", "dop853": "s-", "CVODE (Adams)": "^-", "RK4, hard switch": "v--",
+    markers = {"dopri5": "o-", "dop853": "s-", "CVODE (Adams)": "^-", "ARKODE ERKStep (DP5)": "x-",
+               "RK4, hard switch": "v--",
                "NumPy/SciPy (solve_ivp DOP853)": "D:"}
     for label, pts in wp["methods"].items():
         x = [p["wall_s"] * 1e3 for p in pts]

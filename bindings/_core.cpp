@@ -127,7 +127,8 @@ SteadyOptions steady_options(double rtol, double atol, double newton_start, doub
   o.fallback_periods = fallback_periods;
   o.samples_per_period = samples_per_period;
   o.integrator = integrator_from_name(integrator);
-  if (o.integrator == Integrator::Rk4) throw std::invalid_argument("the steady solver needs 'dopri5' or 'cvode', not 'rk4'");
+  if (o.integrator == Integrator::Rk4)
+    throw std::invalid_argument("the steady solver needs 'dopri5', 'dop853', 'cvode' or 'arkode', not 'rk4'");
   return o;
 }
 
@@ -548,5 +549,5 @@ PYBIND11_MODULE(_core, m) {
       py::arg("period_mean_speed"), py::arg("period"), py::arg("t0"), py::arg("reference_speed"),
       "Start of the first whole period from which every period's mean speed stays within\n"
       "max(1% of |reference_speed|, 1e-4 m/s) of reference_speed (the limit-cycle speed).");
-  m.def("integrators", []() { return std::vector<std::string>{"dopri5", "dop853", "cvode", "rk4"}; });
+  m.def("integrators", []() { return std::vector<std::string>{"dopri5", "dop853", "cvode", "arkode", "rk4"}; });
 }

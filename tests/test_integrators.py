@@ -74,7 +74,7 @@ def converged_figures(robot, gait, y0, t0, periods, integrator="cvode", rtol=1e-
 
 def test_defaults_are_dopri5(cfg):
     assert cfg["sim"]["integrator"] == "dopri5"
-    assert list(_core.integrators()) == ["dopri5", "dop853", "cvode", "rk4"]
+    assert list(_core.integrators()) == ["dopri5", "dop853", "cvode", "arkode", "rk4"]
     with pytest.raises(rd.ConfigError, match="sim.integrator"):
         rd.load_config(overrides=['sim.integrator="euler"'])
     for name in ("dopri5", "dop853", "cvode", "rk4"):
@@ -169,9 +169,11 @@ def test_rk4_converges_to_dopri5_first_order(cfg, robot, gait_name):
         assert 1.5 < a / b < 2.7, errs
 
 
-def test_dop853_matches_cvode(robot, base):
+@pytest.mark.parametrize("integrator", ["dop853", "arkode"])
+def test_alternatives_match_cvode(robot, base, integrator):
+    """The measured alternatives (DOP853; the same Dormand-Prince tableau through ARKODE) agree too."""
     g = gait_at(base, 1.0, 0.0)
-    r = _core.simulate(robot, g, periods=60, integrator="dop853", rtol=1e-9, atol=1e-11, record=False)
+    r = _core.simulate(robot, g, periods=60, integrator=integrator, rtol=1e-9, atol=1e-11, record=False)
     ref = _core.simulate(robot, g, periods=60, record=False, **REF)
     assert r["mean_speed"] == pytest.approx(ref["mean_speed"], rel=1e-6)
     assert r["stall_switches"] == ref["stall_switches"]
@@ -232,7 +234,7 @@ def test_integrator_benchmark_quick_smoke():
         assert key in res and "error" not in res[key], (key, res.get(key))
     assert res["defaults"]["integrator"] == "dopri5"
     runs = res["run60"]["runs"]
-    assert {r["integrator"] for r in runs.values()} == {"cvode", "dopri5", "dop853", "rk4"}
+    assert {r["integrator"] for r in runs.values()} == {"cvode", "dopri5", "dop853", "arkode", "rk4"}
     assert res["map"]["both_points_steady_speed_diff_gt_1e-6"] == 0
     assert set(res["work_precision"]["methods"]) >= {"dopri5", "dop853", "CVODE (Adams)", "RK4, hard switch"}
     rows = integrators.table(res)

@@ -64,6 +64,22 @@ void harmonic_sums(int H, int Wr, const double* __restrict row, double c1, doubl
     for (int i = 0; i < W; ++i) out[i] = a[i];
 }
 
+// The 3-joint chain's width (10), also compiled for AVX2 and picked at run time
+// (gait.cpp is compiled without FMA contraction: both versions round alike).
+__attribute__((target_clones("avx2", "default"))) void harmonic_sums10(int H, const double* __restrict row,
+                                                                        double c1, double s1,
+                                                                        double* __restrict out) {
+  double a[10] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+  double ck = 1.0, sk = 0.0;
+  for (int k = 1; k <= H; ++k, row += 20) {
+    const double cn = ck * c1 - sk * s1;
+    sk = sk * c1 + ck * s1;
+    ck = cn;
+    for (int i = 0; i < 10; ++i) a[i] += row[i] * ck + row[10 + i] * sk;
+  }
+  for (int i = 0; i < 10; ++i) out[i] = a[i];
+}
+
 }  // namespace
 
 void FourierGait::eval(double t, double* theta, double* theta_dot, double* theta_ddot) const noexcept {
@@ -84,7 +100,7 @@ void FourierGait::eval(double t, double* theta, double* theta_dot, double* theta
   switch (width_) {
     case 4: harmonic_sums<4>(H, width_, row, c1, s1, acc); break;
     case 6: harmonic_sums<6>(H, width_, row, c1, s1, acc); break;
-    case 10: harmonic_sums<10>(H, width_, row, c1, s1, acc); break;
+    case 10: harmonic_sums10(H, row, c1, s1, acc); break;
     case 12: harmonic_sums<12>(H, width_, row, c1, s1, acc); break;
     case 16: harmonic_sums<16>(H, width_, row, c1, s1, acc); break;
     default: harmonic_sums<0>(H, width_, row, c1, s1, acc); break;

@@ -7,6 +7,7 @@
 #include <limits>
 #include <sstream>
 
+#include <arkode/arkode_erkstep.h>
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -57,15 +58,17 @@ void TorqueTable::eval(double t, double* tau) const {
 Integrator integrator_from_name(const std::string& name) {
   if (name == "dopri5") return Integrator::Dopri5;
   if (name == "dop853") return Integrator::Dop853;
+  if (name == "arkode") return Integrator::Arkode;
   if (name == "cvode") return Integrator::Cvode;
   if (name == "rk4") return Integrator::Rk4;
-  throw std::invalid_argument("integrator must be 'dopri5', 'dop853', 'cvode' or 'rk4', got '" + name + "'");
+  throw std::invalid_argument("integrator must be 'dopri5', 'dop853', 'cvode', 'arkode' or 'rk4', got '" + name + "'");
 }
 
 const char* integrator_name(Integrator integrator) {
   switch (integrator) {
     case Integrator::Dopri5: return "dopri5";
     case Integrator::Dop853: return "dop853";
+    case Integrator::Arkode: return "arkode";
     case Integrator::Cvode: return "cvode";
     default: return "rk4";
   }
@@ -540,6 +543,111 @@ void run_cvode(System& sys, const SimOptions& opt, const std::vector<Stop>& stop
         }
         sys.regime = next;
         cv.counters(nfe, nst);  // ReInit resets CVODE's counters
+        cv.reinit(t);
+      }
+    }
+    const double* y = s.t > opt.t0 ? cv.y() : y0.data();
+    if (s.sample && (opt.record || s.t >= rec.keep_from)) rec.sample(sys, s.t, y);
+    if (s.boundary) boundary_x.push_back(y[0]);
+  }
+  res.y_end.assign(cv.y(), cv.y() + sys.size());
+  cv.counters(nfe, nst);
+  res.rhs_evals = nfe;
+  res.steps = nst;
+}
+
+// --- ARKODE ERKStep (measured alternative) -------------------------------------
+// The same Dormand-Prince 5(4) tableau as dopri5, through SUNDIALS' explicit
+// Runge-Kutta module with its root finding and a re-initialization at each
+// located crossing: the library cost of a one-step method on N_Vectors.
+
+class Arkode {
+ public:
+  Arkode(System& sys, const SimOptions& opt, double t0, const std::vector<double>& y0) : data_{&sys, {}} {
+    check(SUNContext_Create(nullptr, &ctx_), "SUNContext_Create", t0);
+    y_ = N_VNew_Serial(sys.size(), ctx_);
+    if (!y_) throw SimulationError("SUNDIALS: N_VNew_Serial returned NULL", t0);
+    std::copy(y0.begin(), y0.end(), N_VGetArrayPointer(y_));
+    mem_ = ERKStepCreate(cv_rhs, t0, y_, ctx_);
+    if (!mem_) throw SimulationError("SUNDIALS: ERKStepCreate returned NULL", t0);
+    check(ERKStepSetErrHandlerFn(mem_, cv_error_handler, &data_), "ERKStepSetErrHandlerFn", t0);
+    check(ERKStepSetUserData(mem_, &data_), "ERKStepSetUserData", t0);
+    check(ERKStepSetTableNum(mem_, ARKODE_DORMAND_PRINCE_7_4_5), "ERKStepSetTableNum", t0);
+    check(ERKStepSStolerances(mem_, opt.rtol, opt.atol), "ERKStepSStolerances", t0);
+    check(ERKStepSetMaxNumSteps(mem_, opt.max_steps_per_output), "ERKStepSetMaxNumSteps", t0);
+    if (opt.locate_stall) check(ERKStepRootInit(mem_, System::kRoots, cv_root), "ERKStepRootInit", t0);
+  }
+  Arkode(const Arkode&) = delete;
+  Arkode& operator=(const Arkode&) = delete;
+  ~Arkode() {
+    if (mem_) ERKStepFree(&mem_);
+    if (y_) N_VDestroy(y_);
+    if (ctx_) SUNContext_Free(&ctx_);
+  }
+  bool advance(double tout, double& t, int* dir) {
+    std::fill(dir, dir + System::kRoots, 0);
+    const int flag = ERKStepEvolve(mem_, tout, y_, &t, ARK_NORMAL);
+    if (flag == ARK_ROOT_RETURN) {
+      check(ERKStepGetRootInfo(mem_, dir), "ERKStepGetRootInfo", t);
+      return true;
+    }
+    check(flag, "ERKStepEvolve", t);
+    return false;
+  }
+  void reinit(double t) { check(ERKStepReInit(mem_, cv_rhs, t, y_), "ERKStepReInit", t); }
+  const double* y() const { return N_VGetArrayPointer(y_); }
+  void counters(long& nfe, long& nst) {
+    long int a = 0, b = 0;
+    check(ERKStepGetNumRhsEvals(mem_, &a), "ERKStepGetNumRhsEvals", 0);
+    check(ERKStepGetNumSteps(mem_, &b), "ERKStepGetNumSteps", 0);
+    nfe += a;
+    nst += b;
+  }
+
+ private:
+  void check(int flag, const char* call, double t) {
+    if (flag >= 0) return;
+    std::ostringstream os;
+    os.precision(10);
+    char* name = ERKStepGetReturnFlagName(flag);
+    os << "ARKODE failed in " << call << " at t = " << t << " s with " << (name ? name : "?");
+    std::free(name);
+    if (!data_.message.empty()) os << ": " << data_.message;
+    throw SimulationError(os.str(), t);
+  }
+  CvodeData data_;
+  SUNContext ctx_ = nullptr;
+  N_Vector y_ = nullptr;
+  void* mem_ = nullptr;
+};
+
+// The CVODE driver's loop over outputs and located events, for either SUNDIALS module.
+template <class Solver>
+void run_sundials(System& sys, const SimOptions& opt, const std::vector<Stop>& stops, std::vector<double> y0,
+                  Recorder& rec, std::vector<double>& boundary_x, SimResult& res) {
+  sys.regime = opt.locate_stall ? sys.regime_at(opt.t0, y0.data()) : hydro::Regime::Auto;
+  Solver cv(sys, opt, opt.t0, y0);
+  double t = opt.t0;
+  long nfe = 0, nst = 0;
+  for (const Stop& s : stops) {
+    check_cancel(opt, t);
+    if (s.t > t) {
+      int dir[System::kRoots] = {0, 0, 0};
+      long events = 0;
+      while (cv.advance(s.t, t, dir)) {
+        if (++events > kMaxEventsPerStop)
+          throw SimulationError("more than " + std::to_string(kMaxEventsPerStop) +
+                                    " stall events before the next output time: the fluke force chatters at t = " +
+                                    std::to_string(t) + " s",
+                                t);
+        const hydro::Regime next = sys.after_root(t, cv.y(), dir);
+        if (next != sys.regime) ++res.stall_switches;
+        if (res.switch_times.size() < 100000) {
+          res.switch_times.push_back(t);
+          res.switch_regimes.push_back(next == hydro::Regime::Lift ? 0 : next == hydro::Regime::Blend ? 2 : 1);
+        }
+        sys.regime = next;
+        cv.counters(nfe, nst);
         cv.reinit(t);
       }
     }
@@ -1090,7 +1198,11 @@ void run_onestep(System& sys, const SimOptions& opt, double T, const std::vector
     const Segment& sg = segs[i];
     double* v = &vals[i * 3 * nv];
     const double w = sg.hi - sg.lo;
-    value_at(sg, sg.lo, v);
+    // The step's start is the previous step's end when no event separates them.
+    if (i > 0 && segs[i - 1].hi == sg.lo && segs[i - 1].regime == sg.regime && segs[i - 1].surface == sg.surface)
+      std::copy(v - nv, v, v);
+    else
+      value_at(sg, sg.lo, v);
     value_at(sg, sg.lo + 0.5 * w, v + nv);
     value_at(sg, sg.hi, v + 2 * nv);
     figures->energy += w / 6 * (v[nq] + 4 * v[nv + nq] + v[2 * nv + nq]);
@@ -1103,32 +1215,35 @@ void run_onestep(System& sys, const SimOptions& opt, double T, const std::vector
   }
   std::vector<double> scratch(nv);
   for (int q = 0; q < nq; ++q) {
-    // Local maxima of the samples within 1% of the range of the best one.
+    // The two best local maxima of the samples (within 1% of the range of the
+    // best): the parabola through the step's three samples says whether the
+    // maximum is inside the step (then Brent on the interpolant around its
+    // vertex) or at an end of it (a sample already: the one-sided limit at a
+    // stall event, where the torques jump, or the function rises to the end).
     const double margin = 0.01 * (best[q] - worst[q]);
-    std::vector<std::pair<double, std::size_t>> cand;  // (value, segment * 3 + sample)
+    std::vector<std::pair<double, std::size_t>> cand;  // (value, segment)
     for (std::size_t i = 0; i < segs.size(); ++i) {
       const double* v = &vals[i * 3 * nv];
-      for (int j = 0; j < 3; ++j) {
-        const double x = v[j * nv + q];
-        if (x < best[q] - margin) continue;
-        if ((j > 0 && v[(j - 1) * nv + q] > x) || (j < 2 && v[(j + 1) * nv + q] > x)) continue;
-        cand.push_back({x, i * 3 + j});
-      }
+      const double x = std::max(v[q], std::max(v[nv + q], v[2 * nv + q]));
+      if (x >= best[q] - margin) cand.push_back({x, i});
     }
     std::sort(cand.begin(), cand.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
-    if (cand.size() > 4) cand.resize(4);
+    if (cand.size() > 2) cand.resize(2);
     double top = best[q];
     for (const auto& c : cand) {
-      const Segment& sg = segs[c.second / 3];
-      const int j = static_cast<int>(c.second % 3);
-      const double w = sg.hi - sg.lo;
-      if (!(w > 0)) continue;
-      const double a = sg.lo + 0.5 * w * std::max(0, j - 1), b = sg.lo + 0.5 * w * std::min(2, j + 1);
+      const Segment& sg = segs[c.second];
+      const double* v = &vals[c.second * 3 * nv];
+      const double y0 = v[q], y1 = v[nv + q], y2 = v[2 * nv + q], w = sg.hi - sg.lo;
+      const double curv = y0 - 2 * y1 + y2;
+      if (!(w > 0) || !(curv < 0)) continue;  // no interior maximum
+      const double vertex = sg.lo + 0.5 * w + 0.25 * w * (y0 - y2) / curv;
+      if (!(vertex > sg.lo && vertex < sg.hi)) continue;
+      const double a = std::max(sg.lo, vertex - 0.25 * w), b = std::min(sg.hi, vertex + 0.25 * w);
       auto fq = [&](double s) {
         value_at(sg, s, scratch.data());
         return scratch[q];
       };
-      top = std::max(top, brent_max(fq, a, b, 1e-9 * T));
+      top = std::max(top, brent_max(fq, a, b, 1e-8 * T));
     }
     best[q] = top;
   }
@@ -1209,6 +1324,8 @@ SimResult simulate(const Robot& robot, const FourierGait& gait, const SimOptions
   CycleFigures* dense = nullptr;
   if (opt.integrator == Integrator::Cvode) {
     run_cvode(sys, opt, build_stops(opt, res.period), y0, rec, boundary_x, res);
+  } else if (opt.integrator == Integrator::Arkode) {
+    run_sundials<Arkode>(sys, opt, build_stops(opt, res.period), y0, rec, boundary_x, res);
   } else if (opt.integrator == Integrator::Rk4) {
     run_rk4(sys, opt, res.period, y0, rec, boundary_x, res);
   } else {

@@ -9,6 +9,8 @@
 //     re-initialization at each; the reference.
 //   Dop853: Hairer's 8(5,3) pair with its 7th-order dense output (tableau from
 //     SciPy), in the same loop as Dopri5.
+//   Arkode: the Dopri5 tableau through SUNDIALS ARKODE's ERKStep (N_Vectors,
+//     its root finding, a re-initialization per crossing): measured, not a default.
 //   Rk4: fixed-step RK4 of the hard switch (no location), the check.
 #pragma once
 
@@ -28,8 +30,8 @@ class SimulationError : public std::runtime_error {
   double t_reached;
 };
 
-enum class Integrator { Cvode, Rk4, Dopri5, Dop853 };
-// "dopri5", "dop853", "cvode", "rk4"; throws std::invalid_argument naming the choices.
+enum class Integrator { Cvode, Rk4, Dopri5, Dop853, Arkode };
+// "dopri5", "dop853", "cvode", "arkode", "rk4"; throws std::invalid_argument naming the choices.
 Integrator integrator_from_name(const std::string& name);
 const char* integrator_name(Integrator integrator);
 enum class Mode { Prescribed, TorqueDriven };
