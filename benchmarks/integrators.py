@@ -374,12 +374,18 @@ def sec_work_precision(S, quick):
         model = nr.ReferenceModel(nr.load_params())
         g = nr.gait_callable(S.gait_py)
         pts = []
-        for rtol in (1e-6, 1e-8, 1e-10):
+        failed = []
+        for rtol in (1e-6, 1e-7, 1e-8, 1e-9, 1e-10):
             t0 = time.perf_counter()
-            r, _ = nr.simulate_retrying_guard(model, g, periods, S.gait_py.omega, rtol=rtol, atol=rtol * 1e-2)
+            try:
+                r, _ = nr.simulate_retrying_guard(model, g, periods, S.gait_py.omega, rtol=rtol, atol=rtol * 1e-2)
+            except RuntimeError as e:  # the reference's event loop stalls at some tolerances
+                failed.append({"setting": rtol, "error": str(e)})
+                continue
             pts.append({"setting": rtol, "wall_s": time.perf_counter() - t0,
                         "rel_error": abs(float(r["mean_u1"]) - v) / abs(v)})
         out["methods"]["NumPy/SciPy (solve_ivp DOP853)"] = pts
+        out["numpy_failed"] = failed
     return out
 
 
@@ -389,7 +395,7 @@ def plot_work_precision(wp: dict, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7.0, 4.6))
+    fig, ax = plt.subplots(figsize=(8.6, 4.8))
     markers = {"dopri5": "o-", "dop853": "s-", "CVODE (Adams)": "^-", "ARKODE ERKStep (DP5)": "x-",
                "RK4, hard switch": "v--",
                "NumPy/SciPy (solve_ivp DOP853)": "D:"}
@@ -407,7 +413,8 @@ def plot_work_precision(wp: dict, path: Path) -> None:
     ax.set_title(f"Work-precision: {wp['periods']:g}-period run from rest, default robot and gait\n"
                  f"(reference: {wp['reference']}; labels: rtol, RK4 steps per period)", fontsize=9)
     ax.grid(True, which="both", lw=0.3, alpha=0.5)
-    ax.legend(fontsize=7, loc="lower left")
+    ax.text(ax.get_xlim()[0] * 1.1, 1.2e-10, "reference's own accuracy: about 2e-10", fontsize=6, color="0.4")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     fig.savefig(path, dpi=130)
     plt.close(fig)
@@ -502,6 +509,12 @@ def table(res: dict) -> list[list[str]]:
         if name in res and "error" in res[name]:
             rows.append([f"{name} FAILED", "", res[name]["error"]])
     return rows
+
+
+def replot(json_path, png_path) -> None:
+    """Redraw the work-precision figure from a results JSON."""
+    with open(json_path) as fh:
+        plot_work_precision(json.load(fh)["work_precision"], Path(png_path))
 
 
 def main(argv=None) -> int:

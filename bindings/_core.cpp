@@ -101,6 +101,7 @@ py::dict result_dict(const SimResult& r, int points) {
   d["rhs_evals"] = r.rhs_evals;
   d["steps"] = r.steps;
   d["stall_switches"] = r.stall_switches;
+  d["grazes_found"] = r.grazes_found;
   d["switch_times"] = r.switch_times;
   d["switch_regimes"] = r.switch_regimes;
   d["wall_time"] = r.wall_time;

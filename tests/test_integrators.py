@@ -30,6 +30,7 @@ MAP_POINTS = [
     (0.25, 30.0, "k_amp = 0.25"),
     (3.57, 1.35, "the k_s = 0.5 pi/b optimum"),
     (0.5, 60.0, "slow forward swimming"),
+    (0.95, 5.0, "a graze: a crossing pair inside one step at rtol 1e-8"),
 ]
 IDS = [f"k{k}-psi{p}" for k, p, _ in MAP_POINTS]
 REF = dict(integrator="cvode", rtol=1e-10, atol=1e-12)
@@ -90,6 +91,7 @@ def test_mean_speed_from_rest_matches_cvode(cfg, robot, base, k, p, what):
     res = rd.simulate(cfg, robot=robot, gait=g, samples_per_period=1)  # the configuration's default integrator
     ref = _core.simulate(robot, g, periods=60, record=False, **REF)
     assert res.summary["stall_switches"] > 50  # the switch is exercised
+    assert res.summary["stall_switches"] == ref["stall_switches"]  # no crossing missed
     assert res.summary["mean_speed"] == pytest.approx(ref["mean_speed"], rel=1e-6)
     np.testing.assert_allclose(res.summary["period_mean_speed"], ref["period_mean_speed"], rtol=0,
                                atol=1e-6 * abs(ref["mean_speed"]) * 10)

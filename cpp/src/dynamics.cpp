@@ -117,13 +117,15 @@ void Dynamics::reduce_and_solve() {
     ang_r += F[r] - mb;
   }
   // LDL^T of A = [[M00, M01, ms0], [M01, M11, ms1], [ms0, ms1, ang_ms]] (SPD), kept for prescribed_pair.
+  // The pivots' reciprocals are kept: solve3 then multiplies only.
   Fac& f = fac_;
-  f.d0 = M[0];
-  f.l10 = M[1] / f.d0;
-  f.l20 = ms0 / f.d0;
-  f.d1 = M[nu + 1] - f.l10 * M[1];
-  f.l21 = (ms1 - f.l20 * M[1]) / f.d1;
-  f.d2 = ang_ms - f.l20 * ms0 - f.l21 * f.l21 * f.d1;
+  f.i0 = 1.0 / M[0];
+  f.l10 = M[1] * f.i0;
+  f.l20 = ms0 * f.i0;
+  const double d1 = M[nu + 1] - f.l10 * M[1];
+  f.i1 = 1.0 / d1;
+  f.l21 = (ms1 - f.l20 * M[1]) * f.i1;
+  f.i2 = 1.0 / (ang_ms - f.l20 * ms0 - f.l21 * f.l21 * d1);
   double a[3];
   solve3(F[0] - mb0, F[1] - mb1, ang_r, a);
   double* ud = udot_.data();
@@ -175,9 +177,9 @@ void Dynamics::prescribed(double t, const double* y, const FourierGait& gait, hy
 void Dynamics::solve3(double r0, double r1, double r2, double* x) const {
   const Fac& f = fac_;
   const double y1 = r1 - f.l10 * r0, y2 = r2 - f.l20 * r0 - f.l21 * y1;
-  x[2] = y2 / f.d2;
-  x[1] = y1 / f.d1 - f.l21 * x[2];
-  x[0] = r0 / f.d0 - f.l10 * x[1] - f.l20 * x[2];
+  x[2] = y2 * f.i2;
+  x[1] = y1 * f.i1 - f.l21 * x[2];
+  x[0] = r0 * f.i0 - f.l10 * x[1] - f.l20 * x[2];
 }
 
 void Dynamics::prescribed_pair(double t, const double* y, const FourierGait& gait, hydro::Regime a,

@@ -233,6 +233,17 @@ struct System {
       if (kSurface[k].a != regime && kSurface[k].b != regime) g[k] = 1.0;
   }
 
+  // Rates of the root functions at the last rhs() call (for the graze check
+  // of the one-step methods): dg/dt of the bounding surfaces, 0 for the others;
+  // all 0 while sliding (no check there).
+  void cached_rates(double* r) const {
+    r[0] = r[1] = r[2] = 0.0;
+    if (regime == R::Blend) return;
+    dyn.switching_rates(r);
+    for (int k = 0; k < 3; ++k)
+      if (kSurface[k].a != regime && kSurface[k].b != regime) r[k] = 0.0;
+  }
+
   // The branch the hard switch picks at (t, y).
   R regime_at(double t, const double* y) {
     double g[3];
@@ -758,6 +769,43 @@ struct CycleFigures {
 
 inline bool crosses(double a, double b) { return (a < 0 && b >= 0) || (a > 0 && b <= 0); }
 
+// The cubic Hermite p on s in [0, 1] with p(0) = a0, p'(0) = a1, p(1) = b0,
+// p'(1) = b1 (rates times the step): the interior extremum where p comes
+// closest to zero or crosses it, if p gets within 10% of min(|a0|, |b0|) of
+// zero there or beyond; else -1.
+inline double graze_point(double a0, double a1, double b0, double b1) {
+  auto p = [&](double s) {
+    const double s2 = s * s, s3 = s2 * s;
+    return (2 * s3 - 3 * s2 + 1) * a0 + (s3 - 2 * s2 + s) * a1 + (-2 * s3 + 3 * s2) * b0 + (s3 - s2) * b1;
+  };
+  const double A = 6 * a0 + 3 * a1 - 6 * b0 + 3 * b1, B = -6 * a0 - 4 * a1 + 6 * b0 - 2 * b1, C = a1;
+  double roots[2];
+  int n = 0;
+  if (std::fabs(A) < 1e-14 * (std::fabs(B) + std::fabs(C))) {
+    if (B != 0.0) roots[n++] = -C / B;
+  } else {
+    const double disc = B * B - 4 * A * C;
+    if (disc >= 0) {
+      const double q = -0.5 * (B + std::copysign(std::sqrt(disc), B));
+      roots[n++] = q / A;
+      if (q != 0.0) roots[n++] = C / q;
+    }
+  }
+  const double limit = 0.1 * std::min(std::fabs(a0), std::fabs(b0));
+  double best = -1.0, closest = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < n; ++i) {
+    const double s = roots[i];
+    if (!(s > 0.0 && s < 1.0)) continue;
+    const double v = p(s);
+    const double d = (v > 0) == (a0 > 0) ? std::fabs(v) : -std::fabs(v);  // signed distance toward the other side
+    if (d <= limit && d < closest) {
+      closest = d;
+      best = s;
+    }
+  }
+  return best;
+}
+
 // Brent's zero-in on [a, b] (f(a) = fa and f(b) = fb of opposite signs, or
 // fb = 0).  Returns the end of the final bracket (width <= tol) on which f has
 // the sign of fb or is zero: the state there is past the crossing, so a
@@ -1059,8 +1107,9 @@ void run_onestep(System& sys, const SimOptions& opt, double T, const std::vector
   sys.regime = opt.locate_stall ? sys.regime_at(t, y.data()) : hydro::Regime::Auto;
   f(y, dy, t);
   if (!finite) fail("non-finite derivative", t);
-  double g[System::kRoots], gn[System::kRoots];
+  double g[System::kRoots], gn[System::kRoots], gd[System::kRoots], gdn[System::kRoots];
   sys.cached_roots(g);
+  sys.cached_rates(gd);
 
   std::size_t next = 0;
   auto emit = [&](const Stop& s, const double* ys) {
@@ -1098,6 +1147,7 @@ void run_onestep(System& sys, const SimOptions& opt, double T, const std::vector
     h = last ? std::max(h, dt) : dt;
     ++steps;
     sys.cached_roots(gn);  // the last stage evaluated at (t_new, yn)
+    sys.cached_rates(gdn);
     method.accepted(t, t_new, used, y, dy, yn, dyn);
 
     double t_stop = t_new;
@@ -1120,9 +1170,42 @@ void run_onestep(System& sys, const SimOptions& opt, double T, const std::vector
         if (at[k] < t_stop) t_stop = at[k];
         event = true;
       }
+      // A switching function can dip through zero and back within one step (the
+      // solution grazes the stall angle): the cubic Hermite model of g from its
+      // values and rates at both ends flags such a step, and g on the dense
+      // output at the model's extremum confirms it (then the first crossing is
+      // located as usual).  Not while sliding (the exit functions are rates).
+      double gx[System::kRoots] = {0, 0, 0};
+      if (sys.regime != hydro::Regime::Blend)
+        for (int k = 0; k < System::kRoots; ++k) {
+          if (crosses(g[k], gn[k]) || g[k] == 0.0) continue;
+          const double hs = t_new - t, a0 = g[k], a1 = gd[k] * hs, b0 = gn[k], b1 = gdn[k] * hs;
+          const double sx = graze_point(a0, a1, b0, b1);
+          if (!(sx > 0.0 && sx < 1.0)) continue;
+          const double ts = t + sx * hs;
+          method.prepare(f).calc(ts, yi);
+          double gg[System::kRoots];
+          sys.roots(ts, yi.data(), gg);
+          if (!crosses(a0, gg[k])) continue;
+          const Dense& dense = method.prepare(f);
+          auto phi = [&](double s) {
+            dense.calc(s, yi);
+            double g3[System::kRoots];
+            sys.roots(s, yi.data(), g3);
+            return g3[k];
+          };
+          at[k] = bracket_root(phi, t, ts, a0, gg[k], tol);
+          gx[k] = gg[k];
+          if (at[k] < t_stop) t_stop = at[k];
+          event = true;
+          ++res.grazes_found;
+        }
       if (event)
-        for (int k = 0; k < System::kRoots; ++k)
-          if (at[k] <= t_stop + tol) dir[k] = gn[k] > g[k] ? 1 : -1;
+        for (int k = 0; k < System::kRoots; ++k) {
+          if (!(at[k] <= t_stop + tol)) continue;
+          const double after = gx[k] != 0.0 ? gx[k] : gn[k];
+          dir[k] = after > g[k] ? 1 : -1;
+        }
     }
     // Outputs in (t, t_stop] from the interpolant (the step's end exactly).
     while (next < stops.size() && stops[next].t <= t_stop) {
@@ -1157,11 +1240,13 @@ void run_onestep(System& sys, const SimOptions& opt, double T, const std::vector
       f(y, dy, t);
       if (!finite) fail("non-finite derivative", t);
       sys.cached_roots(g);
+      sys.cached_rates(gd);
     } else {
       y = yn;
       dy = dyn;
       t = t_new;
       std::copy(gn, gn + System::kRoots, g);
+      std::copy(gdn, gdn + System::kRoots, gd);
     }
     if (++since_stop > opt.max_steps_per_output)
       fail("more than " + std::to_string(opt.max_steps_per_output) + " steps before the next output time", t);

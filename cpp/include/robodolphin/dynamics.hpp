@@ -77,7 +77,7 @@ class Dynamics {
   void set_prescribed_state(double t, const double* y, const FourierGait& gait);
   // The reduced 3x3 system of the prescribed mode, factored by prescribed().
   struct Fac {
-    double d0 = 1, d1 = 1, d2 = 1, l10 = 0, l20 = 0, l21 = 0;
+    double i0 = 1, i1 = 1, i2 = 1, l10 = 0, l20 = 0, l21 = 0;  // 1/pivots and the unit-lower factor
   } fac_;
   void solve3(double r0, double r1, double r2, double* x) const;
   template <int NU>

@@ -65,10 +65,11 @@ inline double angle_of_attack(Vec2 v, Vec2 e) { return std::atan2(dot(v, normal_
 inline Vec2 lift_force(const HydroParams& h, double lift_slope, double A, Vec2 v, double alpha) {
   const double U2 = dot(v, v);
   if (U2 == 0.0) return {};
-  const double U = std::sqrt(U2), qA = 0.5 * h.rho * U2 * A;
+  // q A / U = 1/2 rho A U: the unit vectors v/U and rot(-90 deg) v/U cost no division.
+  const double hAU = 0.5 * h.rho * A * std::sqrt(U2);
   const double CL = lift_slope * alpha;
   const double CD = CL * CL / (M_PI * h.e * h.AR) + h.C_Dx;
-  const double fl = qA * CL / U, fd = -qA * CD / U;
+  const double fl = hAU * CL, fd = -hAU * CD;
   return {fl * v.y + fd * v.x, -fl * v.x + fd * v.y};
 }
 

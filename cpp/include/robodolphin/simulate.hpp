@@ -93,6 +93,7 @@ struct SimResult {
   double settle_time = 0.0;                      // against the last period's speed (settle_time())
   std::vector<double> y_end;                     // final integrator state
   long rhs_evals = 0, steps = 0, stall_switches = 0;
+  long grazes_found = 0;  // one-step methods: crossing pairs inside one step, found by the graze check
   // Each located stall event (CVODE, Dopri5) (first 100000): time and the branch after
   // it (0 lift, 1 plate, 2 sliding).
   std::vector<double> switch_times;
