@@ -527,7 +527,7 @@ def main(argv=None) -> int:
     res = run(args.quick, only)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    stem = f"integrators-{res['date']}" + ("-quick" if args.quick else "")
+    stem = f"integrators-{res['date']}" + ("-quick" if args.quick else "") + (f"-only-{'-'.join(only)}" if only else "")
     if "work_precision" in res and "methods" in res["work_precision"] and not args.quick:
         plot_work_precision(res["work_precision"], out / "work_precision.png")
     with open(out / f"{stem}.json", "w") as fh:
