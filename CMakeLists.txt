@@ -10,11 +10,13 @@ endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(SUNDIALS REQUIRED)
+# Boost.Odeint (header-only, Debian libboost-dev): the Dormand-Prince stepper and its dense output.
+find_path(RD_ODEINT_INCLUDE boost/numeric/odeint.hpp REQUIRED)
 # Debian's SUNDIALS 6 exports cvode_shared; SUNDIALS 7 adds the SUNDIALS::cvode alias.
 if(TARGET SUNDIALS::cvode)
-  set(RD_CVODE SUNDIALS::cvode)
+  set(RD_CVODE SUNDIALS::cvode SUNDIALS::arkode)
 else()
-  set(RD_CVODE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+  set(RD_CVODE SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
                SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared)
 endif()
 
@@ -43,8 +45,12 @@ file(GLOB RD_CORE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cpp/src
 add_library(robodolphin_core STATIC ${RD_CORE_SOURCES} ${RD_MODEL_SOURCES})
 target_include_directories(robodolphin_core PUBLIC
   "${CMAKE_CURRENT_SOURCE_DIR}/cpp/include" "${CMAKE_CURRENT_BINARY_DIR}")
+target_include_directories(robodolphin_core SYSTEM PRIVATE "${RD_ODEINT_INCLUDE}")
 target_link_libraries(robodolphin_core PUBLIC Eigen3::Eigen ${RD_CVODE})
 target_compile_options(robodolphin_core PRIVATE -Wall -Wextra -Werror=return-type)
+# The gait's sums are also built for AVX2 (target_clones, chosen at run time);
+# without FMA contraction both builds give the same numbers.
+set_source_files_properties("${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/gait.cpp" PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 find_package(Threads REQUIRED)
 # dlopen of the model libraries built at run time (robodolphin.models).
 target_link_libraries(robodolphin_core PUBLIC Threads::Threads ${CMAKE_DL_LIBS})

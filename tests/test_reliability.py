@@ -270,3 +270,43 @@ def test_two_sweeps_into_one_directory(tmp_path):
     s = json.loads(again.stdout)
     assert s["computed"] == 0 and s["resumed"] == 15
     assert stored_points(out) == points
+
+
+def test_ctrl_c_during_a_long_simulate_exits_within_a_second(tmp_path):
+    """20,000 periods take minutes; SIGINT to the process group stops the C++ integration at
+    once (exit 130), and the message says truthfully that nothing was written."""
+    out = tmp_path / "sim"
+    proc, err = _start(["simulate", "--periods", "20000", "--out", out], tmp_path, "sim")
+    try:
+        time.sleep(4.0)  # past the start-up, inside the integration
+        assert proc.poll() is None, (tmp_path / "sim.err").read_text()
+        t0 = time.monotonic()
+        os.killpg(proc.pid, signal.SIGINT)
+        rc = proc.wait(timeout=30)
+        waited = time.monotonic() - t0
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+        err.close()
+    stderr = (tmp_path / "sim.err").read_text()
+    assert rc == 130 and waited < 1.0, (rc, waited, stderr)
+    assert "Traceback" not in stderr and "nothing was written" in stderr
+    assert not (out / "summary.json").exists()
+
+
+def test_ctrl_c_in_python_raises_keyboard_interrupt_from_the_core():
+    code = ("import robodolphin as rd, sys\nprint('go', flush=True)\n"
+            "try:\n    rd.simulate(periods=20000, samples_per_period=1)\nexcept KeyboardInterrupt:\n"
+            "    print('interrupted', flush=True); sys.exit(7)\n")
+    import sys
+
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline().strip() == "go"
+        time.sleep(1.0)
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 7 and "interrupted" in out, err

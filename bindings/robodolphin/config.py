@@ -42,13 +42,13 @@ _PAPER_TOML = resources.files(__package__).joinpath("configs", "paper.toml")
 _SIM_DEFAULTS = {
     "periods": 60,             # from-rest run length, gait periods
     "samples_per_period": 50,  # output samples per period
-    "rtol": 1e-8,              # CVODE relative tolerance
-    "atol": 1e-10,             # CVODE absolute tolerance
-    "integrator": "cvode",     # "cvode" | "rk4"
+    "rtol": 1e-8,              # integrator relative tolerance
+    "atol": 1e-10,             # integrator absolute tolerance
+    "integrator": "dopri5",    # "dopri5" | "dop853" | "cvode" (reference) | "rk4" (hard switch)
     "rk4_steps_per_period": 4000,
 }
 
-INTEGRATORS = ("cvode", "rk4")  # the C++ core's integrators
+INTEGRATORS = ("dopri5", "dop853", "cvode", "rk4")  # the C++ core's integrators (docs/model.md §6)
 # Keys that do not enter the computation (drawing only): not part of what defines a result.
 DRAWING_KEYS = ("robot.height",)
 

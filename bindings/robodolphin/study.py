@@ -31,6 +31,13 @@ SENSITIVITY = (
 )
 
 
+def steady_integrator(cfg: dict) -> str:
+    """The integrator of the steady solver: the configuration's, but the RK4 reference has no dense
+    output to locate switches on, so the default one-step method stands in for it."""
+    method = cfg["sim"]["integrator"]
+    return "dopri5" if method == "rk4" else method
+
+
 def study_point(cfg: dict, k_amp: float, psi_deg: float, periods: float | None = None,
                 samples_per_period: int | None = None, cycle_samples: int = 2000) -> dict:
     """One gait end to end: the run from rest, the steady cycle, and their figures' data.
@@ -42,7 +49,7 @@ def study_point(cfg: dict, k_amp: float, psi_deg: float, periods: float | None =
     g = _config.gait(cfg, k_amp, psi_deg)
     res = simulate(cfg, robot=robot, gait=g, periods=periods, samples_per_period=samples_per_period)
     cg = _config.core_gait(g)
-    st = _core.steady_state(robot, cg, guess=res.summary["y_end"][2:])
+    st = _core.steady_state(robot, cg, guess=res.summary["y_end"][2:], integrator=steady_integrator(cfg))
     cycle = None
     if st["status"] != "failed":
         z = st["z"]
@@ -59,7 +66,9 @@ def study_point(cfg: dict, k_amp: float, psi_deg: float, periods: float | None =
         "periods": res.summary["duration"] / res.summary["period"],
         "torque_amplitude": st["torque_amplitude"] if ok else [math.nan] * (robot.links - 1),
         "torque_amplitude_from_rest_last_period": res.summary["torque_amplitude"],
-        "settle_time_s": res.summary["settle_time"],
+        # Settled: every later period's mean within 1% of the limit cycle's speed (docs/model.md §8).
+        "settle_time_s": (_core.settle_time(res.summary["period_mean_speed"], res.summary["period"], 0.0, speed)
+                          if ok else res.summary["settle_time"]),
         "fluke_amplitude_deg": gait_summary(g)["fluke_amplitude_deg"],
         "mean_power_w": power,
         "cost_of_transport": cost_of_transport(power, robot.total_mass, speed),
@@ -145,7 +154,8 @@ def sensitivity(cfg: dict) -> list[dict]:
         for v in values:
             c = copy.deepcopy(cfg)
             c[section][name] = v
-            st = _core.steady_state(_config.robot(c), _config.core_gait(_config.gait(c, 1.0, 0.0)))
+            st = _core.steady_state(_config.robot(c), _config.core_gait(_config.gait(c, 1.0, 0.0)),
+                                    integrator=steady_integrator(c))
             rows.append({"key": key, "value": v, "steady_speed": st["mean_speed"],
                          "torque_amplitude": st["torque_amplitude"], "status": st["status"]})
     return rows

@@ -31,13 +31,17 @@ struct PeriodMap {
     opt.rtol = so.rtol;
     opt.atol = so.atol;
     opt.record = false;
+    opt.integrator = so.integrator;
+    opt.cancel = so.cancel;
+    opt.dense_figures = false;  // the one-period maps need no figures
   }
 
-  SimResult run(const double* z, double n_periods, bool record, int samples) {
+  SimResult run(const double* z, double n_periods, bool record, int samples, bool figures = false) {
     SimOptions o = opt;
     o.periods = n_periods;
     o.record = record;
     o.samples_per_period = samples;
+    o.dense_figures = figures;
     o.y0 = {0.0, 0.0, z[0], z[1], z[2], z[3]};
     SimResult r = simulate(robot, gait, o);
     rhs_evals += r.rhs_evals;
@@ -191,13 +195,14 @@ SteadyResult steady_state(const Robot& robot, const FourierGait& gait, const Ste
     if (last_J.squaredNorm() > 0) out.jacobian.assign(last_J.data(), last_J.data() + 16);
     if (res <= so.tol) {
       out.status = by_newton ? SteadyStatus::Newton : SteadyStatus::Integration;
-      // Cycle figures from one recorded period on the converged cycle.
-      const SimResult c = pm.run(z.data(), 1.0, true, so.samples_per_period);
+      // Cycle figures from one period on the converged cycle: the one-step
+      // methods from their dense output, CVODE from recorded samples.
+      const bool dense = so.integrator == Integrator::Dopri5 || so.integrator == Integrator::Dop853;
+      const SimResult c = dense ? pm.run(z.data(), 1.0, false, 1, true)
+                                : pm.run(z.data(), 1.0, true, so.samples_per_period);
       out.mean_speed = c.mean_speed;
       out.mean_u2 = c.y_end[1] / c.duration;  // y is cyclic: exact cycle average of u_2
-      double pk = 0.0;
-      for (int s = 0; s < c.samples; ++s) pk = std::max(pk, std::fabs(c.alpha[s]));
-      out.peak_alpha = pk;
+      out.peak_alpha = c.peak_alpha;
       out.torque_amplitude = c.torque_amplitude;
       out.mean_power = c.mean_power;
     } else {
@@ -264,22 +269,31 @@ std::vector<SweepRecord> sweep(const Robot& robot, const FourierGait& base, cons
         try {
           const FourierGait g = base.with_fluke(rec.k_amp, rec.psi);
           rec.fluke_amplitude = fluke_amplitude(g);
-          std::vector<double> guess;
+          std::vector<double> guess, period_speeds;
+          double period = 0.0;
           if (opt.from_rest) {
             SimOptions so = opt.sim;
+            so.cancel = stop;  // a point in flight stops at once too (and is not reported)
             so.periods = opt.from_rest_periods;
             so.record = false;
             so.y0.clear();
+            // A one-step method's last-period figures come from its dense output: no samples needed.
+            if ((so.integrator == Integrator::Dopri5 || so.integrator == Integrator::Dop853) && so.dense_figures)
+              so.samples_per_period = 1;
             const SimResult r = simulate(robot, g, so);
             rec.mean_speed_from_rest = r.mean_speed;
             rec.torque_amplitude_from_rest = r.torque_amplitude;
             rec.settle_time = r.settle_time;
+            period_speeds = r.period_mean_speed;
+            period = r.period;
             guess.assign(r.y_end.begin() + 2, r.y_end.begin() + 6);
           } else if (!chain_z.empty()) {
             guess = chain_z;
           }
           if (opt.steady) {
-            rec.steady = steady_state(robot, g, opt.steady_options, guess.empty() ? nullptr : &guess,
+            SteadyOptions sto = opt.steady_options;
+            sto.cancel = stop;
+            rec.steady = steady_state(robot, g, sto, guess.empty() ? nullptr : &guess,
                                       chain_J.empty() || opt.from_rest ? nullptr : &chain_J);
             if (rec.steady.status == SteadyStatus::Failed) {
               rec.error = rec.steady.message;
@@ -288,6 +302,7 @@ std::vector<SweepRecord> sweep(const Robot& robot, const FourierGait& base, cons
             } else {
               chain_z = rec.steady.z;
               chain_J = rec.steady.jacobian;
+              if (opt.from_rest) rec.settle_time = settle_time(period_speeds, period, 0.0, rec.steady.mean_speed);
             }
           }
         } catch (const std::exception& e) {
@@ -296,6 +311,11 @@ std::vector<SweepRecord> sweep(const Robot& robot, const FourierGait& base, cons
           chain_J.clear();
         }
         rec.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+        if (stopped()) {
+          // Stopped while this point ran: its figures may be cut short, so it is not a result.
+          rec.error = "interrupted";
+          continue;
+        }
         if (finished) finished(i, rec);
       }
     }
