@@ -323,6 +323,22 @@ PYBIND11_MODULE(_core, m) {
              return to_array(out, {g.points, 2});
            },
            py::arg("q"), py::arg("u"), py::arg("p"))
+      .def("added_mass",
+           [](const GeneratedModel& g, const Array& q, const Array& u, const Array& p) {
+             auto qv = vec(q, g.coords, "q"), uv = vec(u, g.coords, "u"), pv = vec(p, g.params, "p");
+             std::vector<double> Ma(g.coords * g.coords), Fa(g.coords);
+             g.added_mass(qv.data(), uv.data(), pv.data(), Ma.data(), Fa.data());
+             return py::make_tuple(to_array(Ma, {g.coords, g.coords}), to_array(Fa, {g.coords}));
+           },
+           py::arg("q"), py::arg("u"), py::arg("p"))
+      .def("added_mass_sc",
+           [](const GeneratedModel& g, const Array& sc, const Array& u, const Array& p) {
+             auto sv = vec(sc, 2 * g.links, "sc"), uv = vec(u, g.coords, "u"), pv = vec(p, g.params, "p");
+             std::vector<double> Ma(g.coords * g.coords), Fa(g.coords);
+             g.added_mass_sc(sv.data(), uv.data(), pv.data(), Ma.data(), Fa.data());
+             return py::make_tuple(to_array(Ma, {g.coords, g.coords}), to_array(Fa, {g.coords}));
+           },
+           py::arg("sc"), py::arg("u"), py::arg("p"))
       .def("kinematics_sc",
            [](const GeneratedModel& g, const Array& q, const Array& u, const Array& p) {
              auto qv = vec(q, g.coords, "q"), uv = vec(u, g.coords, "u"), pv = vec(p, g.params, "p");
@@ -374,7 +390,8 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("head_drag", &HydroParams::head_drag)
       .def_readwrite("tail_drag", &HydroParams::tail_drag)
       .def_readwrite("fluke_force", &HydroParams::fluke_force)
-      .def_readwrite("buoyancy", &HydroParams::buoyancy);
+      .def_readwrite("buoyancy", &HydroParams::buoyancy)
+      .def_readwrite("C_a", &HydroParams::C_a);
   m.def("validate_robot", &validate, py::arg("robot"), py::arg("hydro"));
   m.def("paper_robot_params", &paper_robot_params);
   m.def("paper_hydro_params", &paper_hydro_params);
@@ -388,6 +405,8 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("total_mass", &Robot::total_mass)
       .def_property_readonly("total_length", &Robot::total_length)
       .def_property_readonly("lift_slope", &Robot::lift_slope)
+      .def_property_readonly("added_mass_per_length", &Robot::added_mass_per_length)
+      .def_property_readonly("has_added_mass", &Robot::has_added_mass)
       // Copies: the Robot is immutable (validated once); editing these changes nothing.
       .def_property_readonly("robot", [](const Robot& r) { return r.robot(); })
       .def_property_readonly("hydro", [](const Robot& r) { return r.hydro(); })

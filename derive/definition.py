@@ -15,11 +15,12 @@ MAX_LINKS = 12
 
 def param_names(n_links: int) -> list[str]:
     """Flat parameter order shared by the emitted C++ and the core: per link
-    [m, L, I, c, h].  The head's c and h are placeholders (G_1 = H_1 = O_1)."""
+    [m, L, I, c, h], then the added mass per unit length of every link, ma1..maN
+    (kg/m; 0 turns it off).  The head's c and h are placeholders (G_1 = H_1 = O_1)."""
     names = []
     for i in range(1, n_links + 1):
         names += [f"m{i}", f"L{i}", f"I{i}", f"c{i}", f"h{i}"]
-    return names
+    return names + [f"ma{i}" for i in range(1, n_links + 1)]
 
 
 def load_names(n_links: int) -> list[str]:
@@ -34,7 +35,7 @@ def model_definition(n_links: int) -> str:
     """Canonical text of what the derivation depends on; its hash goes into
     the manifest so a stale generated/ directory can be detected."""
     return (
-        "robodolphin planar chain v1\n"
+        "robodolphin planar chain v2\n"
         f"links={n_links}\n"
         "q=x,y,theta_1..theta_N (relative); u=xdot,ydot,phidot_1..phidot_N (absolute)\n"
         "O1=head mass centre; nose=O1+L1/2 e1; J1=O1-L1/2 e1; Jk=J(k-1)-Lk ek\n"
@@ -42,6 +43,8 @@ def model_definition(n_links: int) -> str:
         f"params={','.join(param_names(n_links))}\n"
         f"loads={','.join(load_names(n_links))}\n"
         "tau_k: on link k+1 (+), on link k (-)\n"
+        "added mass: Ci=O1 (head), Ci=J(i-1)-Li/2 ei; fluid KE = sum 1/2 mai Li (v_Ci.ni)^2 "
+        "+ 1/2 mai Li^3/12 phidot_i^2; emitted apart (added_mass, added_mass_sc)\n"
     )
 
 

@@ -137,8 +137,11 @@ def _cse(exprs):
 
 
 class _Function:
-    def __init__(self, name, signature, inputs, outputs, doc, epilogue="", trig="q"):
+    def __init__(self, name, signature, inputs, outputs, doc, epilogue="", trig="q", collect=True):
         self.name = name
+        # collect: expand and group by state monomials before CSE (pays for M and F); the
+        # added mass is built factored (sums over links of a_i a_i^T), which CSE keeps cheaper.
+        self.collect = collect
         self.epilogue = epilogue
         self.trig = trig  # "q": sin/cos of phi_i computed from q; "sc": read from the sc array
         self.signature = signature
@@ -148,7 +151,7 @@ class _Function:
         self.ops = 0
 
     def render(self, plain: _Plain) -> str:
-        exprs = [plain.collected(e) for _, e in self.outputs]
+        exprs = [plain.collected(e) if self.collect else plain(e) for _, e in self.outputs]
         replacements, reduced, self.ops = _cse(exprs)
         used = set()
         for _, v in replacements:
@@ -240,6 +243,12 @@ def emit_model(model: DolphinModel, out_rel: str):
         vel = model.points[name][1]
         vh_out += [(f"vh[{2 * k}]", plain(vel[0])), (f"vh[{2 * k + 1}]", plain(vel[1]))]
     mf_out = upper + [(f"F[{i}]", F[i]) for i in range(nq)]
+    # Added mass (the fluid's kinetic energy): apart from M and F, so that the core
+    # adds it only when some link has added mass (and is bit for bit unchanged without).
+    Am = model.added_mass.applyfunc(plain)
+    am_out = [(f"Ma[{i * nq + j}]", Am[i, j]) for i in range(nq) for j in range(i, nq)]
+    am_out += [(f"Fa[{i}]", plain(model.added_forcing[i])) for i in range(nq)]
+    am_mirror = mirror.replace("M[", "Ma[")
 
     funcs = [
         _Function(
@@ -294,6 +303,25 @@ def emit_model(model: DolphinModel, out_rel: str):
             epilogue=mirror,
             trig="sc",
         ),
+        _Function(
+            "added_mass",
+            "const double* q, const double* u, const double* p, double* Ma, double* Fa",
+            q_in + u_in + p_in,
+            am_out,
+            "Added mass: Ma (upper triangle evaluated, lower mirrored) and Fa of (M + Ma) u' = F + Fa.",
+            epilogue=am_mirror,
+            collect=False,
+        ),
+        _Function(
+            "added_mass_sc",
+            "const double* sc, const double* u, const double* p, double* Ma, double* Fa",
+            u_in + p_in,
+            am_out,
+            "added_mass from sc of kinematics_sc.",
+            epilogue=am_mirror,
+            trig="sc",
+            collect=False,
+        ),
     ]
     bodies = [f.render(plain) for f in funcs]
 
@@ -308,7 +336,7 @@ namespace robodolphin::generated::{ns} {{
 inline constexpr int kLinks = {n};
 inline constexpr int kCoords = {nq};   // q = (x, y, theta_1..theta_N)
 inline constexpr int kSpeeds = {nq};   // u = (xdot, ydot, phidot_1..phidot_N)
-inline constexpr int kParams = {len(pnames)};  // per link: m, L, I, c, h
+inline constexpr int kParams = {len(pnames)};  // per link: m, L, I, c, h; then ma per link (added mass, kg/m)
 inline constexpr int kLoads = {len(lsyms)};   // per link: R_ix, R_iy (at H_i), T_i; then tau_1..tau_(N-1)
 inline constexpr int kPoints = {len(names)};
 // sha256 of derive.model.model_definition({n}): what this code was derived from.
@@ -325,6 +353,8 @@ void velocities(const double* q, const double* u, const double* p, double* vel) 
 void kinematics_sc(const double* q, const double* u, const double* p, double* sc, double* vh) noexcept;
 void mass_forcing_sc(const double* sc, const double* u, const double* p, const double* loads, double* M,
                      double* F) noexcept;
+void added_mass(const double* q, const double* u, const double* p, double* Ma, double* Fa) noexcept;
+void added_mass_sc(const double* sc, const double* u, const double* p, double* Ma, double* Fa) noexcept;
 
 }}  // namespace robodolphin::generated::{ns}
 """
@@ -359,7 +389,7 @@ const rd_model_abi kTable = {{
     g::kLinks, g::kCoords, g::kParams, g::kLoads, g::kPoints,
     g::kDefinitionSha256, g::kParamNames, g::kLoadNames, g::kPointNames,
     &g::mass_matrix, &g::forcing, &g::forcing_velocity, &g::positions, &g::velocities,
-    &g::kinematics_sc, &g::mass_forcing_sc,
+    &g::kinematics_sc, &g::mass_forcing_sc, &g::added_mass, &g::added_mass_sc,
 }};
 
 }}  // namespace

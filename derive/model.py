@@ -39,6 +39,7 @@ class LinkSymbols:
     I: sp.Symbol  # z-inertia about the mass centre, kg m^2
     c: sp.Symbol  # mass-centre fraction (links >= 2)
     h: sp.Symbol  # hydrodynamic-centre fraction (links >= 2)
+    ma: sp.Symbol  # lateral added mass per unit length, kg/m (0: none)
 
 
 @dataclasses.dataclass
@@ -58,6 +59,13 @@ class DolphinModel:
     kinetic_energy: sp.Expr  # from the bodies, for independent checks
     trig: dict  # sin/cos(phi_i) -> plain symbol, used by the emitter
     phi: list  # phi_i as expressions of q
+    # The fluid's kinetic energy T_f = 1/2 u^T A u (quasi-steady added mass, per link)
+    # and what it adds to the equations: (M + A) u' = F + F_a.
+    fluid_kinetic_energy: sp.Expr = None
+    added_mass: sp.Matrix = None  # A(q)
+    added_forcing: sp.Matrix = None  # F_a(q, u) = dT_f/dp - A' u, p = (x, y, phi)
+    # (these three in the emitter's plain symbols s_i, c_i_, u_i; the next in q, u)
+    fluid_kinetic_energy_mechanics: sp.Expr = None
 
     def forcing_split(self):
         """F = F_v(q, u) + B(q) @ loads, with B = dF/dloads (F is linear in loads)."""
@@ -85,12 +93,14 @@ def derive(n_links: int) -> DolphinModel:
     u = list(me.dynamicsymbols(f"u1:{n + 3}"))
 
     links = [
-        LinkSymbols(*sp.symbols(f"m{i} L{i} I{i} c{i} h{i}", positive=True))
+        LinkSymbols(*sp.symbols(f"m{i} L{i} I{i} c{i} h{i}", positive=True),
+                    sp.Symbol(f"ma{i}", nonnegative=True))
         for i in range(1, n + 1)
     ]
     params = []
     for lk in links:
         params += [lk.m, lk.L, lk.I, lk.c, lk.h]
+    params += [lk.ma for lk in links]  # after the rigid bodies' (param_names)
 
     N = me.ReferenceFrame("N")
     phi = [sum(theta[: i + 1]) for i in range(n)]
@@ -166,6 +176,60 @@ def derive(n_links: int) -> DolphinModel:
 
     ke = sum(b.kinetic_energy(N) for b in bodies)
 
+    # Added mass (Kirchhoff's quasi-steady fluid kinetic energy, strip theory per
+    # link): the lateral velocity of each link's chord midpoint C_i and its
+    # rotation.  T_f is written directly in the emitter's plain symbols
+    # (s_i = sin phi_i, c_i = cos phi_i, u_i), where it is a polynomial: with
+    # p = (x, y, phi_1..phi_N) the coordinates whose rates are u, Lagrange's
+    # equations for T_f add A u' on the left (A = d2 T_f / du2) and
+    # F_a = dT_f/dp - A' u on the right, d/dphi_k acting as s_k -> c_k, c_k -> -s_k.
+    sv = [sp.Symbol(f"s{i}") for i in range(1, n + 1)]
+    cv = [sp.Symbol(f"c{i}_") for i in range(1, n + 1)]
+    us = [sp.Symbol(f"u{i}") for i in range(1, n + 3)]
+    um = sp.Matrix(us)
+
+    def dot_nn(k, i):  # n_k . n_i = cos(phi_k - phi_i)
+        return sv[k] * sv[i] + cv[k] * cv[i]
+
+    # v_perp,i = a_i . u: the lateral velocity of link i's midpoint.
+    a = []
+    for i in range(n):
+        row = [sp.S.Zero] * (n + 2)
+        row[0], row[1] = -sv[i], cv[i]
+        if i > 0:
+            row[2] = -links[0].L / 2 * dot_nn(0, i)
+            for k in range(1, i):
+                row[k + 2] = -links[k].L * dot_nn(k, i)
+            row[i + 2] = -links[i].L / 2
+        a.append(sp.Matrix(row))
+    w = [lk.ma * lk.L for lk in links]  # lateral added mass of each link, kg
+    jr = [lk.ma * lk.L**3 / 12 for lk in links]  # its rotational counterpart about C_i, kg m^2
+
+    def d_phi(expr, k):
+        return sp.diff(expr, sv[k]) * cv[k] - sp.diff(expr, cv[k]) * sv[k]
+
+    nu = [(a[i].T * um)[0] for i in range(n)]
+    tf = sum(w[i] * nu[i] ** 2 / 2 + jr[i] * us[i + 2] ** 2 / 2 for i in range(n))
+    A = sp.zeros(n + 2, n + 2)
+    for i in range(n):
+        A += w[i] * a[i] * a[i].T
+        A[i + 2, i + 2] += jr[i]
+    # dT_f/dphi_k = sum_i w_i nu_i (da_i/dphi_k . u);  A' u = sum_i w_i (nudot_i a_i + nu_i adot_i),
+    # with adot_i = sum_k u_(k+2) da_i/dphi_k and nudot_i = adot_i . u.
+    fa = sp.zeros(n + 2, 1)
+    for i in range(n):
+        da = [a[i].applyfunc(lambda v, k=k: d_phi(v, k)) for k in range(n)]
+        adot = sum((da[k] * us[k + 2] for k in range(n)), sp.zeros(n + 2, 1))
+        nudot = (adot.T * um)[0]
+        for k in range(n):
+            fa[k + 2] += w[i] * nu[i] * (da[k].T * um)[0]
+        fa -= w[i] * (nudot * a[i] + nu[i] * adot)
+
+    # The same energy from the mechanics' own kinematics (for the tests): the midpoints' velocities.
+    mids = [O1] + [fixed_on(joints[i - 1], f"C{i + 1}", -links[i].L / 2 * e[i], frames[i]) for i in range(1, n)]
+    tf_mech = sum(sp.Rational(1, 2) * links[i].ma * links[i].L * mids[i].vel(N).dot(frames[i].y) ** 2
+                  + sp.Rational(1, 24) * links[i].ma * links[i].L ** 3 * u[i + 2] ** 2 for i in range(n))
+
     trig = {}
     for i in range(n):
         trig[sp.sin(phi[i])] = sp.Symbol(f"s{i + 1}")
@@ -185,4 +249,8 @@ def derive(n_links: int) -> DolphinModel:
         kinetic_energy=ke,
         trig=trig,
         phi=phi,
+        fluid_kinetic_energy=tf,
+        added_mass=A,
+        added_forcing=fa,
+        fluid_kinetic_energy_mechanics=tf_mech,
     )

@@ -69,14 +69,16 @@ def model_of(n):
     return _MODELS[n]
 
 
-def random_params(rng, n, c=None, h=None):
+def random_params(rng, n, c=None, h=None, ma=None):
     """General non-zero geometry: m in [0.1, 10], L in [0.05, 0.5], I in
-    [1e-3, 1], c, h in (0, 1); c/h fixed per link when given."""
+    [1e-3, 1], c, h in (0, 1); c/h fixed per link when given; then the added
+    mass per unit length of each link, ma in [0.5, 30] kg/m (or ``ma``)."""
     p = []
     for i in range(n):
         ci = rng.uniform(0.02, 0.98) if c is None else c[i]
         hi = rng.uniform(0.02, 0.98) if h is None else h[i]
         p += [rng.uniform(0.1, 10), rng.uniform(0.05, 0.5), rng.uniform(1e-3, 1), ci, hi]
+    p += list(rng.uniform(0.5, 30, n)) if ma is None else list(ma)
     return np.array(p)
 
 
@@ -133,12 +135,21 @@ class SympyEval:
         us = sp.symbols(f"uu0:{n + 2}")
         sub = dict(zip(model.q, qs))
         sub.update(zip(model.u, us))
+        # The added mass is written in the emitter's plain symbols: s_i, c_i_ of phi_i, u_i.
+        phis = [sum(qs[2 : 3 + i]) for i in range(n)]
+        sub_plain = {sp.Symbol(f"s{i + 1}"): sp.sin(phis[i]) for i in range(n)}
+        sub_plain.update({sp.Symbol(f"c{i + 1}_"): sp.cos(phis[i]) for i in range(n)})
+        sub_plain.update({sp.Symbol(f"u{i + 1}"): us[i] for i in range(n + 2)})
         exprs = {
             "M": model.mass_matrix,
             "F": model.forcing,
             "pos": sp.Matrix([list(pv[0]) for pv in model.points.values()]),
             "vel": sp.Matrix([list(pv[1]) for pv in model.points.values()]),
             "ke": sp.Matrix([model.kinetic_energy]),
+            "Ma": model.added_mass.xreplace(sub_plain),
+            "Fa": model.added_forcing.xreplace(sub_plain),
+            "tf": sp.Matrix([model.fluid_kinetic_energy.xreplace(sub_plain)]),
+            "tf_mech": sp.Matrix([model.fluid_kinetic_energy_mechanics]),
         }
         args = list(qs) + list(us) + list(model.params) + list(model.loads)
         self.f = {}
@@ -272,6 +283,8 @@ def test_generated_files_carry_banner_and_consistent_manifest(n):
         "velocities",
         "kinematics_sc",
         "mass_forcing_sc",
+        "added_mass",
+        "added_mass_sc",
     }
 
 
@@ -285,7 +298,7 @@ def test_fused_kernels_equal_the_separate_functions(core, n):
     for _ in range(20):
         q = rng.uniform(-np.pi, np.pi, n + 2)
         u = rng.uniform(-3, 3, n + 2)
-        p = rng.uniform(0.1, 1.0, 5 * n)
+        p = rng.uniform(0.1, 1.0, 6 * n)
         loads = rng.uniform(-5, 5, 4 * n - 1)
         sc, vh = g.kinematics_sc(q, u, p)
         phi = np.cumsum(q[2:])
@@ -295,6 +308,10 @@ def test_fused_kernels_equal_the_separate_functions(core, n):
         M, F = g.mass_forcing_sc(sc.ravel(), u, p, loads)
         np.testing.assert_allclose(M, g.mass_matrix(q, p), rtol=1e-13, atol=1e-13)
         np.testing.assert_allclose(F, g.forcing(q, u, p, loads), rtol=1e-12, atol=1e-12)
+        Ma, Fa = g.added_mass_sc(sc.ravel(), u, p)
+        Mq, Fq = g.added_mass(q, u, p)
+        np.testing.assert_allclose(Ma, Mq, rtol=1e-13, atol=1e-13)
+        np.testing.assert_allclose(Fa, Fq, rtol=1e-12, atol=1e-12)
 
 
 @pytest.mark.parametrize("n", (5,))
@@ -319,7 +336,7 @@ def test_definition_hash_and_names():
     for n in NS:
         assert definition_hash(n) == hashlib.sha256(model_definition(n).encode()).hexdigest()
         assert f"links={n}\n" in model_definition(n)
-        assert len(param_names(n)) == 5 * n
+        assert len(param_names(n)) == 6 * n  # m, L, I, c, h per link; then ma per link
         assert len(load_names(n)) == 4 * n - 1
         assert load_names(n)[-1] == f"tau{n - 1}"
     assert len({definition_hash(n) for n in range(2, 9)}) == 7
@@ -369,6 +386,55 @@ def test_generated_code_equals_sympy_evaluation(n, core):
         vel = g.velocities(q, u, p)
         assert vel.shape == (len(expected_points), 2)
         assert_rel(vel, ev("vel", q, u, p, loads), 1e-12, f"N={n} velocities")
+        Ma, Fa = g.added_mass(q, u, p)
+        assert_rel(Ma, ev("Ma", q, u, p, loads), 1e-12, f"N={n} added mass matrix")
+        assert_rel(Fa, ev("Fa", q, u, p, loads).ravel(), 1e-12, f"N={n} added-mass forcing")
+
+
+@pytest.mark.parametrize("n", NS)
+def test_added_mass_is_the_fluid_kinetic_energy_of_the_link_midpoints(n, core):
+    """T_f from the emitter's polynomial equals T_f from the mechanics' own kinematics
+    (the midpoints' velocities), and 1/2 u^T Ma u is T_f; Ma is symmetric positive
+    semi-definite; with every ma = 0 the added mass is exactly zero."""
+    ev = sympy_eval(n)
+    g = core.generated_model(n)
+    rng = np.random.default_rng(3000 + n)
+    for _ in range(N_SAMPLES):
+        q, u = random_state(rng, n)
+        p = random_params(rng, n)
+        loads = random_loads(rng, n)
+        tf = ev("tf", q, u, p, loads).item()
+        assert tf == pytest.approx(ev("tf_mech", q, u, p, loads).item(), rel=1e-13)
+        Ma, Fa = g.added_mass(q, u, p)
+        assert 0.5 * u @ Ma @ u == pytest.approx(tf, rel=1e-12)
+        np.testing.assert_array_equal(Ma, Ma.T)
+        assert np.linalg.eigvalsh(Ma).min() > -1e-10 * np.abs(Ma).max()
+        Ma0, Fa0 = g.added_mass(q, u, random_params(rng, n, ma=[0.0] * n))
+        assert not Ma0.any() and not Fa0.any()
+
+
+@pytest.mark.parametrize("n", NS)
+def test_a_link_accelerated_laterally_feels_minus_its_added_mass_times_the_acceleration(n, core):
+    """Only link i has added mass, every load is off and the chain is at rest: accelerating
+    it along n_i by a gives the generalized force -ma_i L_i a n_i in (x, y), and -ma_i L_i a
+    times the lever arms in the angular rows (virtual work of that force at C_i)."""
+    g = core.generated_model(n)
+    rng = np.random.default_rng(4000 + n)
+    for i in range(n):
+        q, _ = random_state(rng, n)
+        ma = [0.0] * n
+        ma[i] = rng.uniform(1, 30)
+        p = random_params(rng, n, ma=ma)
+        phi = np.cumsum(q[2:])
+        nvec = np.array([-np.sin(phi[i]), np.cos(phi[i])])
+        a = rng.uniform(0.5, 3)
+        udot = np.zeros(n + 2)
+        udot[:2] = a * nvec  # every link translates: no rotation
+        Ma, Fa = g.added_mass(q, np.zeros(n + 2), p)
+        assert not Fa.any()
+        force = -(Ma @ udot)
+        L = p[5 * i + 1]
+        np.testing.assert_allclose(force[:2], -ma[i] * L * a * nvec, rtol=1e-13, atol=1e-13 * ma[i] * L * a)
 
 
 def test_generated_model_rejects_wrong_sizes(core):
@@ -391,7 +457,7 @@ def test_generated_model_rejects_wrong_sizes(core):
 # --------------------------------------------------------------------------
 def hand_positions(q, p, n):
     """docs/model.md §2 geometry written out by hand (numpy, no SymPy)."""
-    m = p.reshape(n, 5)
+    m = p[: 5 * n].reshape(n, 5)
     L, c, h = m[:, 1], m[:, 3], m[:, 4]
     phi = np.cumsum(q[2:])
     e = np.stack([np.cos(phi), np.sin(phi)], axis=1)
@@ -457,7 +523,7 @@ def test_mass_matrix_is_spd_and_the_kinetic_energy_metric(n, core):
     for _ in range(N_SAMPLES):
         q, u = random_state(rng, n)
         p = random_params(rng, n)
-        pr = p.reshape(n, 5)
+        pr = p[: 5 * n].reshape(n, 5)
         M = g.mass_matrix(q, p)
         assert np.array_equal(M, M.T), "M must be exactly symmetric"
         eig = np.linalg.eigvalsh(M)
@@ -511,7 +577,7 @@ def test_mass_matrix_and_forcing_from_virtual_work(n, core):
     for _ in range(8):
         q, u = random_state(rng, n)
         p = random_params(rng, n)
-        pr = p.reshape(n, 5)
+        pr = p[: 5 * n].reshape(n, 5)
         loads = random_loads(rng, n)
         jac = np.stack([d_dt(lambda qq: g.positions(qq, p), q, W[:, k]) for k in range(n + 2)], axis=-1)
         M_hand = sum(pr[i, 0] * jac[gi[i]].T @ jac[gi[i]] for i in range(n))
@@ -541,7 +607,7 @@ PAPER_C = [0.5, 0.5, 0.5, 0.25]  # c_i = h_i: tail 1/2, fluke quarter chord
 def appendix_z(q, p):
     """z1..z8 in our frame (e_i = (cos phi_i, sin phi_i)): (z_{2k-1}, z_{2k})
     = c_k' L_k (sin phi_k, -cos phi_k) = -c_k' L_k n_k, with c' = 1/2, 1, 1, 1/4."""
-    pr = p.reshape(4, 5)
+    pr = p[:20].reshape(4, 5)
     L = pr[:, 1]
     phi = np.cumsum(q[2:])
     k = np.array([0.5, 1.0, 1.0, 0.25]) * L
@@ -552,7 +618,7 @@ def appendix_z(q, p):
 
 
 def appendix_x(q, p, printed=False):
-    pr = p.reshape(4, 5)
+    pr = p[:20].reshape(4, 5)
     m1, m2, m3, m4 = pr[:, 0]
     I1, I2, I3, I4 = pr[:, 2]  # the paper's I3, I6, I9, I12
     z1, z2, z3, z4, z5, z6, z7, z8 = appendix_z(q, p)
@@ -595,7 +661,7 @@ def paper_p(rng=None):
         L = rng.uniform(0.05, 0.5, 4)
         I = rng.uniform(1e-3, 1, 4)
         m[3] = rng.uniform(1.5, 10)  # keep m4 away from 1, where the X66 misprint is harmless
-    return np.array([v for i in range(4) for v in (m[i], L[i], I[i], PAPER_C[i], PAPER_C[i])])
+    return np.array([v for i in range(4) for v in (m[i], L[i], I[i], PAPER_C[i], PAPER_C[i])] + [0.0] * 4)
 
 
 def test_appendix_a_mass_matrix_with_its_two_misprints(core):
@@ -609,7 +675,7 @@ def test_appendix_a_mass_matrix_with_its_two_misprints(core):
         assert_rel(X, -M, 1e-12, "Appendix A: X = -M (corrected X44, X66)")
         # Spot checks of the z mapping's signs (these flip if the mapping does).
         z = appendix_z(q, p)
-        pr = p.reshape(4, 5)
+        pr = p[:20].reshape(4, 5)
         assert M[0, 2] == pytest.approx(pr[1:, 0].sum() * z[0], rel=1e-12, abs=1e-15)
         assert M[1, 5] == pytest.approx(pr[3, 0] * z[7], rel=1e-12, abs=1e-15)
         # The printed entries do not match, everywhere else they do.
@@ -632,7 +698,7 @@ def appendix_y(q, u, p, loads, paper_signs=True):
     ours; with X = -D M D, Y = -D F for D = diag(1, 1, -1, -1, -1, -1).  Its
     joint torque tau_k acts (+) on link k about its z0, i.e. (+) on link k+1
     about ours: the same number as our tau_k.  W tau_11 (head moment) = -T1."""
-    pr = p.reshape(4, 5)
+    pr = p[:20].reshape(4, 5)
     m1, m2, m3, m4 = pr[:, 0]
     sign = -1.0 if paper_signs else 1.0
     Z1, Z2, Z3, Z4, Z5, Z6, Z7, Z8 = sign * appendix_z(q, p)

@@ -101,10 +101,13 @@ def test_robot_fills_p_by_the_models_parameter_names(built):
     r = rd.config_robot(cfg)
     assert r.model.origin == built[5].path
     names = list(r.model.param_names)
-    assert len(r.p) == len(names) == 25
+    assert len(r.p) == len(names) == 30
     keys = {"m": "mass", "L": "length", "I": "inertia", "c": "mass_centre", "h": "hydro_centre"}
     for name, value in zip(names, r.p):
-        assert value == cfg["robot"][keys[name[0]]][int(name[1:]) - 1], name
+        if name.startswith("ma"):  # the added mass per unit length: off by default
+            assert value == 0.0 and r.added_mass_per_length[int(name[2:]) - 1] == 0.0, name
+        else:
+            assert value == cfg["robot"][keys[name[0]]][int(name[1:]) - 1], name
 
 
 def test_bad_values_are_refused_before_a_model_is_built(tmp_path, monkeypatch):
@@ -226,6 +229,7 @@ def test_runtime_four_link_model_is_bit_identical_to_the_compiled_in_one():
         assert np.array_equal(c0.forcing(q, u, p, loads), c1.forcing(q, u, p, loads))
         assert np.array_equal(c0.positions(q, p), c1.positions(q, p))
         assert np.array_equal(c0.velocities(q, u, p), c1.velocities(q, u, p))
+        assert all(np.array_equal(x, y) for x, y in zip(c0.added_mass(q, u, p), c1.added_mass(q, u, p)))
     a = rd.simulate(cfg, robot=r0, periods=10)
     c = rd.simulate(cfg, robot=r1, periods=10)
     for k in a.series:

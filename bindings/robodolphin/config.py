@@ -55,7 +55,7 @@ DRAWING_KEYS = ("robot.height",)
 _ROBOT_KEYS = ("mass", "length", "inertia", "area", "mass_centre", "hydro_centre")
 _HYDRO_KEYS = (
     "rho", "head_axial_area", "C_D1", "C_N", "AR", "e", "C_Dx", "alpha_stall_deg",
-    "plate_model", "g", "d", "head_drag", "tail_drag", "fluke_force", "buoyancy",
+    "plate_model", "g", "d", "head_drag", "tail_drag", "fluke_force", "buoyancy", "C_a",
 )
 
 
@@ -177,6 +177,19 @@ def _numbers(key: str, value: Any, n: int | None) -> list[float]:
     return out
 
 
+def added_mass_coefficients(cfg: dict) -> list[float]:
+    """hydro.C_a per link: one number for every link, or one entry per link."""
+    value = cfg["hydro"]["C_a"]
+    n = len(cfg["robot"]["mass"])
+    if isinstance(value, (list, tuple)):
+        vals = _numbers("hydro.C_a", value, n)
+    else:
+        vals = [number("hydro.C_a", value)] * n
+    if any(v < 0 for v in vals):
+        raise ConfigError(f"hydro.C_a must be >= 0 (0: no added mass), got {value!r}")
+    return vals
+
+
 def integer(key: str, value: Any) -> int:
     """An integer setting within its range (_INT_RANGES by the key's last part)."""
     lo, hi = _INT_RANGES[key.rsplit(".", 1)[-1]]
@@ -264,6 +277,7 @@ def validate(cfg: dict) -> None:
         number(f"hydro.{k}", h[k])
     for k in ("head_drag", "tail_drag", "fluke_force", "buoyancy"):
         _flag(f"hydro.{k}", h[k])
+    added_mass_coefficients(cfg)
     if h["plate_model"] not in ("paper", "sin"):
         raise ConfigError(f"hydro.plate_model must be \"paper\" or \"sin\", got {h['plate_model']!r}")
     s = cfg["sim"]
@@ -311,6 +325,8 @@ def robot(cfg: dict) -> "_core.Robot":
             hp.alpha_stall = math.radians(float(h[k]))
         elif k == "C_N":
             hp.C_N = [float(v) for v in h[k]]
+        elif k == "C_a":
+            hp.C_a = added_mass_coefficients(cfg)
         else:
             setattr(hp, k, h[k])
     try:

@@ -17,6 +17,7 @@ import time
 
 import numpy as np
 
+from . import added_mass_study
 from . import animate
 from . import body
 from . import config as _config
@@ -193,6 +194,16 @@ def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: i
                               "the two speed maps: speed against cost of transport"), "fig11_pareto")
     gait_time = time.perf_counter() - t0
 
+    # Beyond the paper: added mass on against off (Fig. 12).
+    phase("report: added mass", progress)
+    t0 = time.perf_counter()
+    amsec = added_mass_study.run(cfg, k1, psi_vals, out, jobs, progress)
+    am_rows = amsec.pop("rows")
+    save(figures.speed_map(am_rows, "steady", f"steady-cycle mean speed with added mass ($C_a$ = {amsec['C_a']:g}), "
+                           "$k_s$ = 1", optimum=amsec["optimum"], reference=_ref("ks1_k_amp", "ks1_psi_deg")),
+         "fig12_speed_map_added_mass")
+    am_time = time.perf_counter() - t0
+
     # Beyond the paper: how many links (Fig. 10).
     phase("report: links study", progress)
     t0 = time.perf_counter()
@@ -223,12 +234,13 @@ def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: i
         "ks_study": ks_rows,
         "sensitivity": sens,
         "gait_study": gsec,
+        "added_mass": amsec,
         "links_study": {"rows": lrows, "enough_links": links_study.enough_links(lrows) if lrows else None,
                         "tolerance": links_study.TOLERANCE, "skipped": {str(k): v for k, v in skipped.items()}},
         "grid": {"k_s=1": [kc1, pc], "k_s=max": [kcm, pc], "ks_study": [nks, kks, pks]},
         "timing_s": {"baseline": baseline_time, "sweep_ks1": sweep1_time, "sweep_ksmax": sweepm_time,
                      "ks_study": ks_time, "sensitivity": sens_time,
-                     "links_study": links_time, "gait_study": gait_time, "total": time.perf_counter() - t_start,
+                     "links_study": links_time, "gait_study": gait_time, "added_mass": am_time, "total": time.perf_counter() - t_start,
                      "per_sweep_point": (sweep1_time + sweepm_time) / max(1, n_points)},
         "jobs": jobs,
         "files": files,
@@ -322,6 +334,10 @@ def markdown(s: dict) -> str:
         "",
         *gait_study.markdown(s["gait_study"]),
         "",
+        *added_mass_study.markdown(s["added_mass"], {
+            "baseline": bl, "optimum": o1,
+            "negative": ", ".join(f"{a:g} to {b:g}" for a, b in s["ks1_negative_psi_deg_steady"]) or "none"}),
+        "",
         "## Figures",
         "",
         "The baseline gait on its steady cycle (two periods at half speed; `robodolphin animate` makes",
@@ -343,6 +359,7 @@ def markdown(s: dict) -> str:
         "| Fig. 9 (k_s study) | `fig9_ks_study.png` |",
         "| beyond the paper: the links study | `fig10_links_study.png` |",
         "| beyond the paper: speed against cost of transport | `fig11_pareto.png` |",
+        "| beyond the paper: the k_s = 1 map with added mass | `fig12_speed_map_added_mass.png` |",
         "",
         "## Why the numbers differ from the paper's",
         "",
@@ -362,7 +379,8 @@ def markdown(s: dict) -> str:
         "",
         f"Run time: {t['total']:.1f} s on {s['jobs']} thread(s) (baseline {t['baseline']:.1f} s, k_s = 1 sweep "
         f"{t['sweep_ks1']:.1f} s, k_s = max sweep {t['sweep_ksmax']:.1f} s, k_s study {t['ks_study']:.1f} s, "
-        f"links study {t['links_study']:.1f} s, whole-gait optimization {t['gait_study']:.1f} s; "
+        f"links study {t['links_study']:.1f} s, whole-gait optimization {t['gait_study']:.1f} s, "
+        f"added mass {t['added_mass']:.1f} s; "
         f"{t['per_sweep_point'] * 1e3:.1f} ms per sweep point with both objectives).",
         "",
     ]

@@ -63,6 +63,7 @@ _SCALAR_DOC = {
         "tail_drag": "tail plate drag on/off",
         "fluke_force": "fluke lift / plate force on/off",
         "buoyancy": "head buoyancy moment on/off",
+        "C_a": "added-mass coefficient, one number or one per link; 0 = off (docs/model.md §5.5)",
     },
     "wave": {
         "U": "dolphin swimming speed, m/s",

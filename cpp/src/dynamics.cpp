@@ -17,6 +17,8 @@ Dynamics::Dynamics(const Robot& robot) : robot_(robot), model_(robot.model()), n
   loads_.assign(model_.loads, 0.0);
   M_.assign(nu * nu, 0.0);
   F_.assign(nu, 0.0);
+  Ma_.assign(nu * nu, 0.0);
+  Fa_.assign(nu, 0.0);
   sc_.assign(2 * n_, 0.0);
   vh_.assign(2 * n_, 0.0);
   theta_.assign(n_ - 1, 0.0);
@@ -145,6 +147,14 @@ void Dynamics::reduce_and_solve() {
   }
 }
 
+void Dynamics::add_added_mass() {
+  // Without added mass nothing is added, so the numbers are those of the rigid chain bit for bit.
+  if (!robot_.has_added_mass()) return;
+  model_.added_mass_sc(sc_.data(), u_.data(), robot_.p().data(), Ma_.data(), Fa_.data());
+  for (std::size_t k = 0; k < M_.size(); ++k) M_[k] += Ma_[k];
+  for (std::size_t k = 0; k < F_.size(); ++k) F_[k] += Fa_[k];
+}
+
 void Dynamics::prescribed(double t, const double* y, const FourierGait& gait, hydro::Regime regime,
                           double* ydot) {
   set_prescribed_state(t, y, gait);
@@ -152,6 +162,7 @@ void Dynamics::prescribed(double t, const double* y, const FourierGait& gait, hy
   const double* p = robot_.p().data();
   const int nu = n_ + 2;
   model_.mass_forcing_sc(sc_.data(), u_.data(), p, loads_.data(), M_.data(), F_.data());
+  add_added_mass();
   // u' = S a + b with a = (u1', u2', u3') and S = [e1, e2, sum of angular rows].
   // S^T B = 0 for the joint-torque map B, so S^T M S a = S^T (F - M b) is free
   // of the unknown torques: a 3x3 SPD solve instead of an (N+2)-square one.
@@ -232,6 +243,7 @@ void Dynamics::torque_driven(const double* y, const double* tau, hydro::Regime r
   }
   const double* p = robot_.p().data();
   model_.mass_forcing_sc(sc_.data(), u_.data(), p, loads_.data(), M_.data(), F_.data());
+  add_added_mass();
   Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> M(M_.data(), nu, nu);
   Eigen::Map<const Eigen::VectorXd> F(F_.data(), nu);
   Eigen::Map<Eigen::VectorXd>(udot_.data(), nu) = M.llt().solve(F);

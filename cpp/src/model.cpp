@@ -31,6 +31,8 @@ namespace {
                  &generated::links##n::velocities,                                          \
                  &generated::links##n::kinematics_sc,                                       \
                  &generated::links##n::mass_forcing_sc,                                     \
+                 &generated::links##n::added_mass,                                          \
+                 &generated::links##n::added_mass_sc,                                       \
                  "compiled-in"},
 
 // Compiled-in models first, then loaded libraries in load order.  Entries are
@@ -143,12 +145,12 @@ const GeneratedModel& load_model_library(const std::string& path, int links, con
            " is not the expected " + definition_hash);
   if (t->params <= 0 || t->loads != 4 * links - 1 || t->points <= 0 || !t->param_names || !t->load_names ||
       !t->point_names || !t->mass_matrix || !t->forcing || !t->forcing_velocity || !t->positions ||
-      !t->velocities || !t->kinematics_sc || !t->mass_forcing_sc)
+      !t->velocities || !t->kinematics_sc || !t->mass_forcing_sc || !t->added_mass || !t->added_mass_sc)
     refuse("its ABI table is incomplete");
   r.models.push_back(std::make_unique<GeneratedModel>(GeneratedModel{
       t->links, t->coords, t->params, t->loads, t->points, t->definition_hash, t->param_names, t->load_names,
       t->point_names, t->mass_matrix, t->forcing, t->forcing_velocity, t->positions, t->velocities,
-      t->kinematics_sc, t->mass_forcing_sc, path}));
+      t->kinematics_sc, t->mass_forcing_sc, t->added_mass, t->added_mass_sc, path}));
   return *r.models.back();
 }
 

@@ -1,5 +1,6 @@
 #include "robodolphin/params.hpp"
 
+#include <cctype>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -108,6 +109,7 @@ void validate(const RobotParams& robot, const HydroParams& hydro) {
                h.alpha_stall > 0 && h.alpha_stall < M_PI / 2);
   check_scalar(h.g, "hydro.g", ">= 0", h.g >= 0);
   check_scalar(h.d, "hydro.d", "finite", true);
+  if (!h.C_a.empty()) check_vector(h.C_a, "hydro.C_a", n, true, false);
 }
 
 void Robot::init(const GeneratedModel* model) {
@@ -118,9 +120,25 @@ void Robot::init(const GeneratedModel* model) {
     throw std::invalid_argument("the model has " + std::to_string(model->links) + " links, robot.mass gives " +
                                 std::to_string(links_));
   model_ = model != nullptr ? model : &generated_model(links_);
+  added_mass_.assign(n, 0.0);
+  has_added_mass_ = false;
+  for (std::size_t i = 0; i < n && !hydro_.C_a.empty(); ++i) {
+    const double w = i + 1 < n ? robot_.area[i] / robot_.length[i] : std::sqrt(hydro_.AR * robot_.area[i]);
+    added_mass_[i] = hydro_.C_a[i] * hydro_.rho * M_PI * 0.25 * w * w;
+    has_added_mass_ = has_added_mass_ || added_mass_[i] > 0.0;
+  }
   p_.clear();
   p_.reserve(model_->params);
-  for (int k = 0; k < model_->params; ++k) p_.push_back(param_value(robot_, model_->param_names[k], links_));
+  for (int k = 0; k < model_->params; ++k) {
+    const std::string name = model_->param_names[k];
+    if (name.rfind("ma", 0) == 0 && name.size() > 2 && std::isdigit(static_cast<unsigned char>(name[2]))) {
+      const int link = std::stoi(name.substr(2));
+      if (link < 1 || link > links_) throw std::invalid_argument("model parameter '" + name + "' names no link");
+      p_.push_back(added_mass_[link - 1]);
+    } else {
+      p_.push_back(param_value(robot_, name, links_));
+    }
+  }
   total_mass_ = total_length_ = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     total_mass_ += robot_.mass[i];

@@ -66,7 +66,7 @@ class Dynamics {
   bool stalled() const { return branch_ == 1; }
   // The branches and weight used by Regime::Blend.
   void set_blend(const hydro::BlendSpec& b) { blend_ = b; }
-  double kinetic_energy() const;   // 1/2 u^T M u
+  double kinetic_energy() const;   // 1/2 u^T M u (with added mass: the fluid's kinetic energy included)
   double joint_power() const;      // sum tau_k theta_(k+1)'
   double load_power() const;       // sum R_i . v_Hi + T_i phi_i'
   double drag_power() const;       // head + tail drag only (never positive)
@@ -83,12 +83,14 @@ class Dynamics {
   template <int NU>
   void reduce_and_solve();
   void compute_loads(hydro::Regime regime);
+  void add_added_mass();
 
   const Robot& robot_;
   const GeneratedModel& model_;
   int n_;
   // sc_: sin/cos of the absolute angles; vh_: velocities of O1, H2..HN.
   std::vector<double> q_, u_, udot_, tau_, loads_, M_, F_, sc_, vh_, theta_, dtheta_, ddtheta_, b_;
+  std::vector<double> Ma_, Fa_;  // the added mass's share of M and F (robots with added mass only)
   std::vector<double> drag_force_;  // per link, the drag share of R_i (for drag_power)
   std::vector<double> arm_;         // l_k of switching_rates
   double cos_stall_ = 1.0, sin_stall_ = 0.0;

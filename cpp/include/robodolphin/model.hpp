@@ -33,6 +33,10 @@ struct GeneratedModel {
   void (*kinematics_sc)(const double* q, const double* u, const double* p, double* sc, double* vh) noexcept;
   void (*mass_forcing_sc)(const double* sc, const double* u, const double* p, const double* loads, double* M,
                           double* F) noexcept;
+  // The added mass (fluid kinetic energy): Ma and Fa of (M + Ma) u' = F + Fa, zero when every
+  // ma_i is; from q, or from sc of kinematics_sc.
+  void (*added_mass)(const double* q, const double* u, const double* p, double* Ma, double* Fa) noexcept;
+  void (*added_mass_sc)(const double* sc, const double* u, const double* p, double* Ma, double* Fa) noexcept;
   // "compiled-in", or the path of the model library it was loaded from.
   std::string origin;
 

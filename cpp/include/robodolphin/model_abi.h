@@ -15,15 +15,18 @@
  *   q[coords] = (x, y, theta_1..theta_N), u[coords] = (xdot, ydot, phidot_1..phidot_N),
  *   p[params] in the order of param_names, loads[loads] in the order of load_names,
  *   M[coords*coords], F[coords], pos/vel[2*points] in the order of point_names,
- *   sc[2*links] = (sin phi_i, cos phi_i), vh[2*links] = velocities of O1, H2..HN.
+ *   sc[2*links] = (sin phi_i, cos phi_i), vh[2*links] = velocities of O1, H2..HN,
+ *   Ma[coords*coords], Fa[coords]: the added mass's share of (M + Ma) u' = F + Fa.
+ *
+ * Version 2: the added-mass functions (and the ma_i parameters after the rigid bodies').
  */
 #ifndef ROBODOLPHIN_MODEL_ABI_H
 #define ROBODOLPHIN_MODEL_ABI_H
 
-#define RD_MODEL_ABI_VERSION 1
+#define RD_MODEL_ABI_VERSION 2
 /* The exported entry point: `const rd_model_abi* RD_MODEL_ENTRY(void)`. */
-#define RD_MODEL_ENTRY robodolphin_model_abi_v1
-#define RD_MODEL_ENTRY_NAME "robodolphin_model_abi_v1"
+#define RD_MODEL_ENTRY robodolphin_model_abi_v2
+#define RD_MODEL_ENTRY_NAME "robodolphin_model_abi_v2"
 
 #ifdef __cplusplus
 #define RD_ABI_NOEXCEPT noexcept
@@ -54,6 +57,9 @@ typedef struct rd_model_abi {
                         double* vh) RD_ABI_NOEXCEPT;
   void (*mass_forcing_sc)(const double* sc, const double* u, const double* p, const double* loads,
                           double* M, double* F) RD_ABI_NOEXCEPT;
+  void (*added_mass)(const double* q, const double* u, const double* p, double* Ma, double* Fa) RD_ABI_NOEXCEPT;
+  void (*added_mass_sc)(const double* sc, const double* u, const double* p, double* Ma,
+                        double* Fa) RD_ABI_NOEXCEPT;
 } rd_model_abi;
 
 /* The type of the exported entry point. */

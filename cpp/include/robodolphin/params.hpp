@@ -37,6 +37,9 @@ struct HydroParams {
   bool tail_drag = true;
   bool fluke_force = true;
   bool buoyancy = true;
+  // Added mass (docs/model.md §5.5): per link coefficient C_a,i >= 0 of the lateral added
+  // mass per unit length m_a,i = C_a,i rho pi (w_i / 2)^2; empty means 0 on every link.
+  std::vector<double> C_a;
 };
 
 RobotParams paper_robot_params();
@@ -66,6 +69,10 @@ class Robot {
   double total_length() const { return total_length_; }
   // Lifting-line slope a = 2 pi / (1 + 2 / AR), 1/rad.
   double lift_slope() const { return lift_slope_; }
+  // Lateral added mass per unit length of each link, kg/m: C_a,i rho pi (w_i/2)^2 with the
+  // width w_i = A_i / L_i of a body link and the span sqrt(AR A_N) of the fluke.
+  const std::vector<double>& added_mass_per_length() const { return added_mass_; }
+  bool has_added_mass() const { return has_added_mass_; }
 
  private:
   void init(const GeneratedModel* model);
@@ -75,6 +82,8 @@ class Robot {
   int links_;
   const GeneratedModel* model_;
   std::vector<double> p_;
+  std::vector<double> added_mass_;
+  bool has_added_mass_ = false;
   double total_mass_, total_length_, lift_slope_;
 };
 

@@ -1,0 +1,141 @@
+"""The optional added mass (docs/model.md §5.5) in the simulator: energy balance with the fluid's
+kinetic energy, conservation of the generalized momenta in a vacuum, and the rigid chain unchanged
+bit for bit when it is off.  (The generated terms against SymPy, the mechanics' own kinematics and
+the single accelerated link are in tests/test_derivation.py.)"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import robodolphin as rd
+from robodolphin import _core
+
+DATA = Path(__file__).resolve().parent / "data"
+VACUUM = ["hydro.head_drag=false", "hydro.tail_drag=false", "hydro.fluke_force=false", "hydro.buoyancy=false"]
+THREE_LINKS = [
+    "robot.mass=[7.23, 0.169, 0.4845]", "robot.length=[0.36, 0.20, 0.12]",
+    "robot.inertia=[8.9652e-2, 6.5e-4, 1.45e-3]", "robot.area=[6.72e-2, 8.51e-3, 3.24e-2]",
+    "robot.mass_centre=[0.5, 0.5, 0.25]", "robot.hydro_centre=[0.5, 0.5, 0.25]", "hydro.C_N=[0.5, 1.28, 1.28]",
+]
+
+
+def hexes(values):
+    return [float(v).hex() for v in values]
+
+
+def test_without_added_mass_the_rigid_chain_is_unchanged_bit_for_bit():
+    ref = json.loads((DATA / "rigid_chain_bits.json").read_text())
+    cfg = rd.load_config(overrides=["hydro.C_a=0.0"])
+    robot = rd.config_robot(cfg)
+    assert not robot.has_added_mass and robot.added_mass_per_length == [0.0] * 4
+    r = rd.simulate(cfg, periods=60)
+    assert r.summary["mean_speed"].hex() == ref["dopri5_60_mean_speed"]
+    assert hexes(r.summary["y_end"]) == ref["dopri5_60_y_end"]
+    assert hexes(r.summary["torque_amplitude"]) == ref["dopri5_60_tau"]
+    st = _core.steady_state(robot, rd.config.core_gait(rd.config_gait(cfg)))
+    assert st["mean_speed"].hex() == ref["steady_speed"] and hexes(st["torque_amplitude"]) == ref["steady_tau"]
+    r3 = rd.simulate(rd.load_config(overrides=THREE_LINKS), periods=10)
+    assert hexes(r3.summary["y_end"]) == ref["links3_10_y_end"]
+    rc = rd.simulate(cfg, periods=3, integrator="cvode")
+    assert hexes(rc.summary["y_end"]) == ref["cvode_3_y_end"]
+
+
+def test_the_added_mass_per_unit_length_of_each_link():
+    """m_a = C_a rho pi (w/2)^2: w = A_i / L_i for the head and tail, the span sqrt(AR A_N) for the fluke."""
+    cfg = rd.load_config(overrides=["hydro.C_a=[1.0, 0.5, 2.0, 1.5]", "hydro.rho=1025.0"])
+    r = cfg["robot"]
+    widths = [r["area"][i] / r["length"][i] for i in range(3)] + [math.sqrt(cfg["hydro"]["AR"] * r["area"][3])]
+    expected = [c * 1025.0 * math.pi * (w / 2) ** 2 for c, w in zip([1.0, 0.5, 2.0, 1.5], widths)]
+    robot = rd.config_robot(cfg)
+    np.testing.assert_allclose(robot.added_mass_per_length, expected, rtol=1e-15)
+    assert robot.p[-4:] == robot.added_mass_per_length and robot.has_added_mass
+    for bad, match in (("hydro.C_a=-1.0", "hydro.C_a must be >= 0"), ("hydro.C_a=[1.0, 2.0]", "hydro.C_a"),
+                       ('hydro.C_a="big"', "hydro.C_a must be a number")):
+        with pytest.raises(rd.ConfigError, match=match):
+            rd.config_robot(rd.load_config(overrides=[bad]))
+
+
+@pytest.mark.parametrize("integrator", ["dopri5", "cvode"])
+def test_energy_balance_with_the_fluid_kinetic_energy(integrator):
+    """d/dt (body + fluid kinetic energy) = joint power + load power (Simpson, every two samples);
+    the kinetic energy the core reports is 1/2 u^T (M + Ma) u, recomputed here from the kinematics
+    (1/2 sum m v_G^2 + I phi'^2) plus the generated fluid energy."""
+    cfg = rd.load_config(overrides=["hydro.C_a=1.0"])
+    robot = rd.config_robot(cfg)
+    res = rd.simulate(cfg, periods=3, samples_per_period=2000, rtol=1e-11, atol=1e-13, integrator=integrator)
+    t, ke = res.t, res.kinetic_energy
+    m, inertia = np.asarray(robot.robot.mass), np.asarray(robot.robot.inertia)
+    gi = [res.point_names.index(n) for n in ("O1", "G2", "G3", "G4")]
+    fluid = []
+    for k in range(0, len(t), 211):
+        vel = robot.model.velocities(res.q[k], res.u[k], robot.p)[gi]
+        body = 0.5 * (m * (vel**2).sum(1)).sum() + 0.5 * (inertia * res.u[k, 2:] ** 2).sum()
+        Ma, _ = robot.model.added_mass(res.q[k], res.u[k], robot.p)
+        tf = 0.5 * res.u[k] @ Ma @ res.u[k]
+        fluid.append(tf / (body + tf))
+        assert ke[k] == pytest.approx(body + tf, rel=1e-12)
+    assert max(fluid) > 0.2  # the fluid's share is large: a real test of the added terms
+    pw = res.power + res.load_power
+    apw = np.abs(res.power) + np.abs(res.load_power)
+    jump = np.r_[res.branch[1:] != res.branch[:-1], False] | np.r_[False, res.branch[1:] != res.branch[:-1]]
+    worst, tested = 0.0, 0
+    for k in range(0, len(t) - 2, 2):
+        if jump[k] or jump[k + 1] or jump[k + 2]:
+            continue
+        h = t[k + 2] - t[k]
+        integral = h / 6 * (pw[k] + 4 * pw[k + 1] + pw[k + 2])
+        scale = h / 6 * (apw[k] + 4 * apw[k + 1] + apw[k + 2])
+        worst = max(worst, abs(ke[k + 2] - ke[k] - integral) / scale)
+        tested += 1
+    assert tested > 0.9 * (len(t) // 2)
+    assert worst < 1e-6, f"energy balance residual {worst:.2e}"
+
+
+def _momenta(robot, q, u):
+    """The generalized momenta of x, y and of a rotation of the whole system (fluid included)."""
+    M = robot.model.mass_matrix(q, robot.p)
+    Ma, _ = robot.model.added_mass(q, u, robot.p)
+    p = (M + Ma) @ u
+    return p[0], p[1], -q[1] * p[0] + q[0] * p[1] + p[2:].sum(), np.abs(M + Ma).max() * np.abs(u).max()
+
+
+@pytest.mark.parametrize("mode", ["prescribed", "torque-driven"])
+def test_vacuum_conserves_the_momenta_with_the_fluid(mode):
+    """No loads but the joints': the body-plus-fluid momenta along x, y and of rotation are constant
+    (the fluid's kinetic energy depends on neither position nor a rotation of the whole)."""
+    cfg = rd.load_config(overrides=[*VACUUM, "hydro.C_a=1.0"])
+    robot = rd.config_robot(cfg)
+    gait = _core.FourierGait.sinusoids(2 * math.pi * 2.22, [0.17, 0.09, 0.5], [-2.0, -2.4, -2.6])
+    if mode == "prescribed":
+        res = rd.simulate(cfg, robot=robot, gait=gait, periods=5, samples_per_period=50, rtol=1e-12, atol=1e-14)
+    else:
+        rng = np.random.default_rng(5)
+        q0 = np.r_[0.1, -0.2, 0.3, rng.uniform(-0.3, 0.3, 3)]
+        u0 = np.r_[0.2, -0.1, rng.uniform(-1, 1, 4)]
+        tt = np.linspace(0.0, 3 * gait.period, 601)
+        tau = np.column_stack([0.05 * np.sin(2 * math.pi * 2.22 * tt + k) for k in range(3)])
+        res = rd.simulate(cfg, robot=robot, gait=gait, periods=3, samples_per_period=50, rtol=1e-12, atol=1e-14,
+                          y0=np.r_[q0, u0], torques=(tt, tau))
+    px0, py0, h0, _ = _momenta(robot, res.q[0], res.u[0])
+    assert max(abs(px0), abs(py0), abs(h0)) > 1e-2
+    for q, u in zip(res.q, res.u):
+        px, py, h, scale = _momenta(robot, q, u)
+        assert abs(px - px0) < 1e-8 * scale and abs(py - py0) < 1e-8 * scale and abs(h - h0) < 1e-8 * scale
+    assert np.ptp(res.q[:, 2]) > 0.01  # the head reacts
+
+
+def test_added_mass_makes_the_swimmer_slower_and_costlier():
+    """C_a = 1 against 0 on the baseline gait: the same prescribed motion now also accelerates water."""
+    off = rd.load_config()
+    on = rd.load_config(overrides=["hydro.C_a=1.0"])
+    g = rd.config.core_gait(rd.config_gait(off))
+    s0 = _core.steady_state(rd.config_robot(off), g)
+    s1 = _core.steady_state(rd.config_robot(on), g)
+    assert s0["status"] != "failed" and s1["status"] != "failed"
+    assert s1["mean_speed"] < s0["mean_speed"]
+    assert s1["torque_amplitude"][0] > s0["torque_amplitude"][0]
