@@ -385,7 +385,7 @@ def test_the_core_refuses_a_library_of_another_abi_or_definition(tmp_path):
         (tmp_path / "libabi999.so", 5, h5, "model ABI version is 999"),
         (lib, 5, h5, "definition hash"),
         (lib, 6, models._definition.definition_hash(6), "it is a 5-link model"),
-        (nosym, 5, h5, "does not export robodolphin_model_abi_v1"),
+        (nosym, 5, h5, f"does not export robodolphin_model_abi_v{_core.model_abi_version()}"),
         (src, 5, h5, "cannot be loaded"),
     ]
     for path, n, h, message in cases:
