@@ -1,4 +1,4 @@
-"""Physics tests of the simulator core (SPEC.md §1-§4, §6, §8).
+"""Physics tests of the simulator core (docs/model.md §2-§6, §8, §9).
 
 Conservation laws in vacuum, the energy balance, the prescribed -> torque-driven
 round trip, consistency of the generated Kane equations with the kinematics,
@@ -6,7 +6,7 @@ CVODE (root finding + Filippov sliding) against the fixed-step RK4 reference
 of the hard stall switch, the load models checked by hand, input validation
 and the result outputs.
 
-Every reference quantity is recomputed here from the SPEC formulas or from
+Every reference quantity is recomputed here from the formulas of docs/model.md or from
 the generated kinematics (positions / velocities), never copied from the core.
 """
 
@@ -97,7 +97,7 @@ def qdot_of(u):
 
 
 def rest_state(gait, t=0.0):
-    """SPEC §6 rest state as (q, u): head at rest, joints at the gait's theta(t), theta'(t)."""
+    """docs/model.md §8 rest state as (q, u): head at rest, joints at the gait's theta(t), theta'(t)."""
     th, dth, _ = gait.eval(t)
     q = np.r_[0.0, 0.0, 0.0, th]
     u = np.r_[0.0, 0.0, 0.0, np.cumsum(dth)]
@@ -129,7 +129,7 @@ def discontinuity_mask(res):
     return (br[1:] != br[:-1]) | (np.abs(np.diff(a)) > math.pi)
 
 
-# ----- SPEC §4 load formulas, written out independently ---------------------
+# ----- docs/model.md §5 load formulas, written out independently ---------------------
 RHO = 1000.0
 
 
@@ -146,7 +146,7 @@ def spec_plate_drag(v, e, area=4.255e-3, cn=1.28):
 
 
 def spec_fluke(v, e, stall_deg=15.0, c_dx=0.02, plate="paper", regime="auto"):
-    """SPEC §4 fluke force (defaults of §4/§8: A = 3.24e-2, AR = 2, e = 1, C_N4 = 1.28)."""
+    """docs/model.md §5 fluke force (defaults of docs/model.md §5/§9: A = 3.24e-2, AR = 2, e = 1, C_N4 = 1.28)."""
     A, AR, osw, cn4 = 3.24e-2, 2.0, 1.0, 1.28
     n = np.array([-e[1], e[0]])
     U = np.linalg.norm(v)
@@ -198,7 +198,7 @@ def test_vacuum_prescribed_conserves_momentum(vac_cfg, vac_robot, fitted, gait_n
         h0 = zero_momentum_head_speeds(vac_robot, core)
         y0 = np.r_[0.0, 0.0, 0.0, h0]
     else:
-        y0 = None  # SPEC rest state: the joints move, so P and H start non-zero
+        y0 = None  # the rest state (docs/model.md §4.1): the joints move, so P and H start non-zero
     # The drift grows linearly in time and shrinks with the tolerance (integration
     # error, not model error): after 10 periods it is up to 1.2e-8 relative at
     # rtol 1e-11, 7e-10 at 1e-12 and 2.5e-10 at 1e-13 (used here, ~9000 RHS calls).
@@ -459,7 +459,7 @@ def test_mass_matrix_from_kinematics(robot):
         np.testing.assert_allclose(M, M_hand, rtol=1e-12, atol=1e-14)
         np.testing.assert_allclose(M, M.T, atol=1e-15)
         assert np.linalg.eigvalsh(M).min() > 0
-        # SPEC §2: X11 = X22 = -sum m, X12 = 0
+        # docs/model.md §3: X11 = X22 = -sum m, X12 = 0
         assert M[0, 0] == pytest.approx(robot.total_mass) and M[1, 1] == pytest.approx(robot.total_mass)
         assert M[0, 1] == 0.0
 
@@ -763,7 +763,7 @@ def test_buoyancy_moment_by_hand(robot):
 
 
 def test_dynamics_applies_loads_at_the_right_points(robot):
-    """At random states the loads inside the dynamics equal the SPEC formulas applied
+    """At random states the loads inside the dynamics equal the formulas of docs/model.md applied
     with the velocity of O1, H2, H3, H4 and the axis of each link."""
     rng = np.random.default_rng(19)
     d = _core.Dynamics(robot)
@@ -886,7 +886,7 @@ def test_sample_count_and_times(cfg, robot, fitted, short_run):
     # non-integer periods: round(periods * spp) + 1 samples, the last at the end
     r2 = rd.simulate(cfg, robot=robot, gait=fitted[0], periods=2.5, samples_per_period=20)
     assert len(r2.t) == 51 and r2.t[-1] == pytest.approx(2.5 * T, rel=1e-12)
-    # rest start (SPEC §6)
+    # rest start (docs/model.md §8)
     th, dth, _ = fitted[1].eval(0.0)
     np.testing.assert_array_equal(res.q[0, :3], 0.0)
     np.testing.assert_array_equal(res.u[0, :3], 0.0)

@@ -30,7 +30,7 @@ def test_steady_cycle_matches_long_integration(robot, k_amp, psi_deg):
     v = st["mean_speed"]
     assert math.isfinite(v) and abs(v) > 0.05
     if psi_deg == 120.0:
-        assert v < 0, "psi = 120 deg swims backwards (SPEC §7: negative speeds for psi in (35, 103)+)"
+        assert v < 0, "psi = 120 deg swims backwards (docs/model.md §10: negative speeds for psi in (35, 103)+)"
     else:
         assert v > 0
     z = np.asarray(st["z"], dtype=float)

@@ -58,7 +58,7 @@ def write_joint_table(gait_or_samples: FourierGait | GaitSamples, path: str | os
 def gait_summary(gait: FourierGait) -> dict[str, Any]:
     """Summary dict: fluke amplitude b (deg, rad), per-joint amplitude/phase, ks_max.
 
-    ``ks_max = 0.5 pi / b`` (the k_s letting the fluke reach 90°, SPEC §5), or
+    ``ks_max = 0.5 pi / b`` (the k_s letting the fluke reach 90°, docs/model.md §7), or
     None when b = 0.  Lists run over ``joints`` = [2, ..., N].
     """
     if not isinstance(gait, FourierGait):

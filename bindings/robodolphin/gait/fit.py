@@ -140,7 +140,7 @@ def chain_points(robot_lengths: Sequence[float], wave: WaveParams = WaveParams()
     """Chain points (X, Y) of shape (N+1, 2) on the wave at time t.
 
     Point 0 is the nose, point i the rear end of link i (X = -s, Y = y(s, t)).
-    ``body_length`` defaults to ``sum(robot_lengths)`` (SPEC §5).
+    ``body_length`` defaults to ``sum(robot_lengths)`` (docs/model.md §7).
     """
     lengths = _check_lengths(robot_lengths)
     rw = RobotWave(wave, sum(lengths) if body_length is None else body_length)
@@ -151,7 +151,7 @@ def chain_points(robot_lengths: Sequence[float], wave: WaveParams = WaveParams()
 def sample_gait(robot_lengths: Sequence[float] = DEFAULT_ROBOT_LENGTHS,
                 wave: WaveParams = WaveParams(), samples: int = DEFAULT_SAMPLES,
                 body_length: float | None = None) -> GaitSamples:
-    """Link-based fit at ``samples`` instants ``t_m = m T / M`` (SPEC §5).
+    """Link-based fit at ``samples`` instants ``t_m = m T / M`` (docs/model.md §7).
 
     Raises ValueError naming ``samples`` if M < 8, naming the link if a link
     cannot be placed on the curve.

@@ -109,7 +109,7 @@ class FourierGait:
 
     @property
     def joints(self) -> list[int]:
-        """Joint numbers 2..N of the profiles (SPEC §1 numbering of theta_i)."""
+        """Joint numbers 2..N of the profiles (docs/model.md §2 numbering of theta_i)."""
         return list(range(2, self.n_joints + 2))
 
     @property

@@ -42,7 +42,7 @@ _POSITIVE = {
 
 @dataclass(frozen=True)
 class WaveParams:
-    """Romanenko's body-wave parameters (defaults: Tursiops truncatus, SPEC §5).
+    """Romanenko's body-wave parameters (defaults: Tursiops truncatus, docs/model.md §7).
 
     Attributes mirror the ``[wave]`` section of the configuration.  All are
     validated on construction (``ValueError`` names the parameter as
@@ -134,7 +134,7 @@ class WaveParams:
 
 @dataclass(frozen=True)
 class RobotWave:
-    """The body wave mapped onto a robot of length ``body_length`` (SPEC §5).
+    """The body wave mapped onto a robot of length ``body_length`` (docs/model.md §7).
 
     ``y(s, t)`` is the lateral (vertical, +y0) displacement of the body point
     at arc position ``s`` behind the nose, ``0 <= s <= body_length``.

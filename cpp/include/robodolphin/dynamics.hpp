@@ -1,4 +1,4 @@
-// Right-hand sides of the chain's equations (SPEC.md §3), on a per-run
+// Right-hand sides of the chain's equations (docs/model.md §4), on a per-run
 // workspace: a Dynamics holds scratch buffers sized once for its Robot, so an
 // evaluation allocates nothing.  Not thread-safe; use one per thread.
 #pragma once

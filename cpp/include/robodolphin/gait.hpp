@@ -1,5 +1,5 @@
 // Prescribed joint angles theta_2..theta_N as truncated Fourier series
-// (SPEC.md §5).  Coefficient layout per joint, shared with robodolphin.gait:
+// (docs/model.md §7).  Coefficient layout per joint, shared with robodolphin.gait:
 //   [a0, a1, b1, ..., aH, bH],  theta(t) = a0 + sum_k a_k cos(k w t) + b_k sin(k w t).
 #pragma once
 

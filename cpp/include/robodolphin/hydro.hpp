@@ -1,4 +1,4 @@
-// Quasi-steady load models of SPEC.md §4.  All in N (inertial) components, SI.
+// Quasi-steady load models of docs/model.md §5.  All in N (inertial) components, SI.
 // Each takes the velocity v (m/s) of the point where the load acts and the
 // link's forward unit axis e (normal n = z0 x e = (-e_y, e_x)).  The inputs
 // are assumed finite (the dynamics checks the state); none of these throws.
@@ -19,7 +19,7 @@ inline Vec2 normal_of(Vec2 e) { return {-e.y, e.x}; }
 
 // Head drag at O_1 (link 1):
 //   F = -1/2 rho A_11 C_D1 |v_par| v_par e  -  1/2 rho A_1 C_N1 |v_perp| v_perp n
-// rho > 0 kg/m^3; A_11, A_1 >= 0 m^2 (frontal and normal areas); C_D1, C_N1 >= 0.
+// rho > 0 kg/m^3; A_11 >= 0, A_1 > 0 m^2 (frontal and normal areas); C_D1, C_N1 >= 0.
 // Quadratic in speed and always opposed to each component: its power F.v <= 0.
 inline Vec2 head_drag(double rho, double A_axial, double C_axial, double A_normal,
                       double C_normal, Vec2 v, Vec2 e) {
@@ -43,7 +43,7 @@ inline Vec2 plate_drag(double rho, double A, double C_N, Vec2 v, Vec2 e) {
 // |alpha| < alpha_stall, else the plate with the sign of v_perp.  The fixed
 // branches (Lift, PlatePos: the plate force for v_perp > 0, PlateNeg: for
 // v_perp < 0) are what the integrator freezes between located switching
-// instants (SPEC §4 "Numerical hazard"); Plate is the plate with the sign of
+// instants (docs/model.md §6); Plate is the plate with the sign of
 // v_perp taken at the evaluation.  Blend is the convex combination
 // w * F(blend_a) + (1 - w) * F(blend_b) that Filippov sliding along a switching
 // surface needs (w chosen by the integrator).

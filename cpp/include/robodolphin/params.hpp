@@ -1,4 +1,4 @@
-// Robot and hydrodynamic constants (SPEC.md §4, §8).  A Robot is validated once
+// Robot and hydrodynamic constants (docs/model.md §5, §9).  A Robot is validated once
 // at construction and immutable afterwards; per-run state lives in Dynamics.
 #pragma once
 

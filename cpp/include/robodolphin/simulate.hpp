@@ -52,7 +52,7 @@ struct SimOptions {
   int samples_per_period = 50;      // used when sample_times is empty
   std::vector<double> sample_times; // explicit output times (increasing, >= t0)
   double t0 = 0.0;
-  // Initial state; empty means "at rest" (SPEC §6): x = y = theta_1 = 0,
+  // Initial state; empty means "at rest" (docs/model.md §8): x = y = theta_1 = 0,
   // u_1 = u_2 = u_3 = 0 and the joints at the gait's theta(0), theta'(0).
   // Prescribed: (x, y, theta_1, u_1, u_2, u_3); torque-driven: (q, u).
   std::vector<double> y0;
@@ -61,7 +61,7 @@ struct SimOptions {
   bool adams = true;                // false: BDF with Newton and a dense solver
   long max_steps_per_output = 200000;
   int rk4_steps_per_period = 4000;  // a multiple of samples_per_period
-  bool locate_stall = true;         // CVODE root finding on |alpha| - alpha_stall
+  bool locate_stall = true;         // locate the stall switches (docs/model.md §6); false: the hard switch unlocated
   bool record = true;               // false: keep only the last period's samples (summary)
   // Dopri5: the last period's figures (torque amplitudes, peak |alpha|, mean
   // power) from the dense output (extrema located on the interpolant, power by
