@@ -414,7 +414,11 @@ PYBIND11_MODULE(_core, m) {
              return py::make_tuple(to_array(a, {g.joints()}), to_array(b, {g.joints()}), to_array(c, {g.joints()}));
            },
            py::arg("t"))
-      .def("with_fluke", &FourierGait::with_fluke, py::arg("k_amp"), py::arg("psi"));
+      .def("with_fluke", py::overload_cast<double, double>(&FourierGait::with_fluke, py::const_), py::arg("k_amp"),
+           py::arg("psi"))
+      .def("with_fluke_pitch", &FourierGait::with_fluke_pitch, py::arg("k_amp"), py::arg("psi"),
+           "The fluke's pitch relative to the head, S_N = theta_2 + ... + theta_N, replaced by "
+           "k_amp S_N(t + psi / omega); theta_2..theta_{N-1} unchanged (docs/model.md 7.5).");
 
   // The load models on their own, for hand checks: v and e are 2-vectors in N.
   auto v2 = [](const Array& a, const char* name) {
@@ -550,7 +554,7 @@ PYBIND11_MODULE(_core, m) {
       [](const Robot& robot, const FourierGait& base, const Array& k_amp, const Array& psi, bool steady,
          bool from_rest, double from_rest_periods, double rtol, double atol, double steady_rtol, double steady_atol,
          double steady_tol, int threads, py::object chain, py::object on_point, py::object stop,
-         const std::string& integrator) {
+         const std::string& integrator, const std::string& fluke_reference) {
         if (base.joints() != robot.links() - 1) throw std::invalid_argument("gait joint count does not match the robot");
         if (k_amp.size() != psi.size()) throw std::invalid_argument("k_amp and psi need the same length");
         if (!(from_rest_periods > 0)) throw std::invalid_argument("from_rest_periods must be > 0");
@@ -571,6 +575,9 @@ PYBIND11_MODULE(_core, m) {
         o.steady_options = steady_options(steady_rtol, steady_atol, 3e-3, steady_tol, 25, 1e-6, 2000, 100, integrator);
         o.sim.integrator = o.steady_options.integrator;
         o.threads = threads;
+        if (fluke_reference == "joint") o.fluke_reference = FlukeReference::Joint;
+        else if (fluke_reference == "pitch") o.fluke_reference = FlukeReference::Pitch;
+        else throw std::invalid_argument("fluke_reference must be \"joint\" or \"pitch\", got \"" + fluke_reference + "\"");
         StopFlag* flag = stop.is_none() ? nullptr : stop.cast<StopFlag*>();
         auto record = [steady](const SweepRecord& r) {
           py::dict d;
@@ -639,7 +646,8 @@ PYBIND11_MODULE(_core, m) {
       py::arg("from_rest") = true, py::arg("from_rest_periods") = 60.0, py::arg("rtol") = 1e-8,
       py::arg("atol") = 1e-10, py::arg("steady_rtol") = 1e-9, py::arg("steady_atol") = 1e-11,
       py::arg("steady_tol") = 1e-8, py::arg("threads") = 1, py::arg("chain") = py::none(),
-      py::arg("on_point") = py::none(), py::arg("stop") = py::none(), py::arg("integrator") = "dopri5");
+      py::arg("on_point") = py::none(), py::arg("stop") = py::none(), py::arg("integrator") = "dopri5",
+      py::arg("fluke_reference") = "joint");
 
   m.def(
       "simulate",

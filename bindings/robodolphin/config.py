@@ -28,6 +28,7 @@ from . import _core
 from . import models as _models
 from .derive.definition import MAX_LINKS
 from .gait import _checks
+from .gait.fluke import FLUKE_REFERENCES, PSI_SENSES, PSI_UNITS, FlukeModification
 from .gait.profile import FourierGait, fit_gait
 from .gait.wave import WaveParams
 
@@ -284,6 +285,11 @@ def validate(cfg: dict) -> None:
     if k_amp < 0:
         raise ConfigError(f"gait.k_amp must be >= 0, got {k_amp:g}")
     number("gait.psi_deg", g["psi_deg"])
+    for key, allowed in (("fluke_reference", FLUKE_REFERENCES), ("psi_sense", PSI_SENSES),
+                         ("psi_unit", PSI_UNITS)):
+        if g[key] not in allowed:
+            raise ConfigError(f"gait.{key} must be " + " or ".join(f'"{a}"' for a in allowed)
+                              + f" (docs/model.md §7.5), got {g[key]!r}")
     for key in ("amp_factor", "phase_deg"):
         vals = _numbers(f"gait.{key}", g[key], None)
         if vals and len(vals) != n - 1:
@@ -363,8 +369,19 @@ def core_gait(gait: FourierGait) -> "_core.FourierGait":
     return _core.FourierGait(gait.omega, gait.harmonics, gait.coeffs)
 
 
+def fluke_modification(cfg: dict) -> FlukeModification:
+    """What (k_amp, psi_deg) modify in this configuration: gait.fluke_reference, gait.psi_sense,
+    gait.psi_unit (docs/model.md §7.5; the defaults are the joint angle, a lead, a phase)."""
+    g = cfg["gait"]
+    try:
+        samples = _checks._check_samples(g["samples"], name="gait.samples")
+        return FlukeModification(g["fluke_reference"], g["psi_sense"], g["psi_unit"], samples)
+    except ValueError as e:
+        raise ConfigError(str(e)) from None
+
+
 def gait(cfg: dict, k_amp: float | None = None, psi_deg: float | None = None) -> FourierGait:
-    """The commanded gait: the fit with the fluke modified by (k_amp, psi)."""
+    """The commanded gait: the fit with the fluke modified by (k_amp, psi) as the configuration reads them."""
     g = cfg["gait"]
     k = g["k_amp"] if k_amp is None else k_amp
     p = g["psi_deg"] if psi_deg is None else psi_deg
@@ -372,4 +389,4 @@ def gait(cfg: dict, k_amp: float | None = None, psi_deg: float | None = None) ->
     p = number("psi_deg", p)
     if k < 0:
         raise ConfigError(f"k_amp must be >= 0, got {k:g}")
-    return base_gait(cfg).with_fluke(k, math.radians(p))
+    return fluke_modification(cfg).apply(base_gait(cfg), k, p)

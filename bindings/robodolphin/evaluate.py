@@ -23,6 +23,7 @@ import numpy as np
 from . import _core
 from . import config as _config
 from . import vary
+from .gait.fluke import FlukeModification
 from .vary import FLUKE_KEYS
 
 OBJECTIVES = ("steady", "from-rest", "cost-of-transport", "speed-per-power")
@@ -151,19 +152,22 @@ def _row(rec: dict, total_mass: float, joints: int) -> dict:
 def evaluate_points(
     robot, base_gait, points: Sequence[tuple[float, float]], settings: SweepSettings, threads: int = 1,
     chains: Sequence[int] | None = None, on_row: Callable[[dict], None] | None = None,
-    stop: "_core.StopFlag | None" = None,
+    stop: "_core.StopFlag | None" = None, fluke: FlukeModification | None = None,
 ) -> list[dict]:
     """Compute the rows of the given (k_amp, psi_deg) points (C++, GIL released).
 
     chains: optional warm-start chain id per point (used in steady-only sweeps).
     on_row(row) is called as each point finishes (from a worker thread); when
     ``stop`` is set the C++ threads take no new points, and the rows of the
-    points never started have the error "interrupted".
+    points never started have the error "interrupted".  ``fluke``: what
+    (k_amp, psi_deg) modify (``config.fluke_modification(cfg)``; default the
+    fluke joint, psi a phase lead in degrees).
     """
     if not points:
         return []
+    fluke = fluke or FlukeModification()
     k = np.array([p[0] for p in points], dtype=float)
-    psi = np.radians([p[1] for p in points])
+    psi = fluke.psi_rad(np.array([p[1] for p in points], dtype=float))
     chain = None
     if chains is not None and not settings.from_rest:
         chain = np.asarray(chains, dtype=np.int64)
@@ -180,7 +184,7 @@ def evaluate_points(
         from_rest_periods=settings.from_rest_periods, rtol=settings.rtol, atol=settings.atol,
         steady_rtol=settings.steady_rtol, steady_atol=settings.steady_atol,
         steady_tol=settings.steady_tol, threads=threads, chain=chain, integrator=settings.integrator,
-        on_point=None if on_row is None else (lambda i, rec: on_row(row_of(i, rec))), stop=stop,
+        fluke_reference=fluke.reference, on_point=None if on_row is None else (lambda i, rec: on_row(row_of(i, rec))), stop=stop,
     )
     return [row_of(i, r) for i, r in enumerate(recs)]
 
@@ -297,7 +301,8 @@ def evaluate_grid_points(
 
         got = evaluate_points(robot, base, kp, settings, threads=n_threads,
                               chains=None if chains is None else [chains[i] for i in idx],
-                              on_row=None if on_row is None else (lambda r: on_row(tagged(r))), stop=stop)
+                              on_row=None if on_row is None else (lambda r: on_row(tagged(r))), stop=stop,
+                              fluke=_config.fluke_modification(gcfg))
         for i, r in zip(idx, got):
             rows[i] = tagged(r)
 

@@ -31,6 +31,7 @@ def optimize(
 
     robot = _config.robot(cfg)
     base = _config.core_gait(_config.base_gait(cfg))
+    fluke = _config.fluke_modification(cfg)
     finite = [r for r in rows if math.isfinite(objective_value(r, objective))]
     if not finite:
         raise RuntimeError("no grid point has a finite objective; nothing to refine")
@@ -49,7 +50,7 @@ def optimize(
         p = float(np.clip(x[1], p_lo, p_hi))
         key = (k, p)
         if key not in seen:
-            seen[key] = evaluate_points(robot, base, [key], settings)[0]
+            seen[key] = evaluate_points(robot, base, [key], settings, fluke=fluke)[0]
             bar.update(1)
         row = seen[key]
         v = objective_value(row, objective)

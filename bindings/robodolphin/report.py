@@ -99,7 +99,7 @@ def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: i
     settings = _sweep.settings_from_config(cfg, "steady")
     base = _config.base_gait(cfg)
     gsum = gait_summary(base)
-    b = gsum["fluke_amplitude_rad"]
+    b = study.fluke_b(cfg)  # the fluke joint's amplitude (or its pitch's, gait.fluke_reference = "pitch")
     ks_max = 0.5 * math.pi / b
     files = {}
 

@@ -103,9 +103,17 @@ def bounds(k_vals: Sequence[float], p_vals: Sequence[float]) -> tuple[tuple[floa
     return (float(min(k_vals)), float(max(k_vals))), (float(min(p_vals)), float(max(p_vals)))
 
 
+def fluke_b(cfg: dict) -> float:
+    """b (rad): the amplitude of what k_amp scales, the fluke joint or, with gait.fluke_reference =
+    "pitch", the fluke's pitch relative to the head (docs/model.md §7.5)."""
+    fluke = _config.fluke_modification(cfg)
+    base = _config.base_gait(cfg)
+    return gait_summary(base)["fluke_amplitude_rad"] if fluke.reference == "joint" else fluke.amplitude(base)
+
+
 def ks_max(cfg: dict) -> float:
-    """0.5 pi / b: the k_s that lets the fluke's amplitude b reach 90 degrees."""
-    return 0.5 * math.pi / gait_summary(_config.base_gait(cfg))["fluke_amplitude_rad"]
+    """0.5 pi / b: the k_s that lets the amplitude b of what k_amp scales reach 90 degrees."""
+    return 0.5 * math.pi / fluke_b(cfg)
 
 
 def ks_study(cfg: dict, ks_values, psi_vals, k_count: int, objective: str, jobs: int, out: str | None,
@@ -123,7 +131,7 @@ def ks_study(cfg: dict, ks_values, psi_vals, k_count: int, objective: str, jobs:
                                 meta_extra={"k_s": float(ks)})
         opt = _sweep.optimize(cfg, grid, objective, bounds(k_vals, psi_vals), settings, progress=progress)
         scale = _sweep.evaluate_points(_config.robot(cfg), _config.core_gait(_config.base_gait(cfg)),
-                                       [(float(ks), 0.0)], settings)[0]
+                                       [(float(ks), 0.0)], settings, fluke=_config.fluke_modification(cfg))[0]
         rows.append({
             "k_s": float(ks), "optimized_speed": opt["speed"], "k_amp": opt["k_amp"], "psi_deg": opt["psi_deg"],
             "scaling_only_speed": _sweep.objective_value(scale, objective),
@@ -139,7 +147,8 @@ def reference_gaits(cfg: dict) -> list[dict]:
     """This model's steady speed and cost of transport at the paper's baseline and optimum gaits."""
     settings = _sweep.settings_from_config(cfg, "steady", both=False)
     robot, base = evaluate.built(cfg)
-    rows = evaluate.evaluate_points(robot, base, [(k, p) for _, k, p in PAPER_GAITS], settings)
+    rows = evaluate.evaluate_points(robot, base, [(k, p) for _, k, p in PAPER_GAITS], settings,
+                                    fluke=_config.fluke_modification(cfg))
     return [{"label": label, "k_amp": k, "psi_deg": p, "steady_speed": r["steady_speed"],
              "cost_of_transport": r["cost_of_transport"],
              "torque_amplitude": [r[f"tau{j}_amplitude"] for j in range(1, robot.links)]}

@@ -131,6 +131,44 @@ FourierGait FourierGait::with_fluke(double k_amp, double psi) const {
   return FourierGait(omega_, harmonics_, std::move(c));
 }
 
+namespace {
+
+// c[0..W) <- k (c shifted by psi): a cos(k(wt+psi)) + b sin(k(wt+psi)) regrouped on cos(kwt), sin(kwt).
+void shift_series(double* f, int harmonics, double k_amp, double psi) {
+  f[0] *= k_amp;
+  for (int k = 1; k <= harmonics; ++k) {
+    const double a = f[2 * k - 1], b = f[2 * k];
+    const double ck = std::cos(k * psi), sk = std::sin(k * psi);
+    f[2 * k - 1] = k_amp * (a * ck + b * sk);
+    f[2 * k] = k_amp * (b * ck - a * sk);
+  }
+}
+
+}  // namespace
+
+FourierGait FourierGait::with_fluke_pitch(double k_amp, double psi) const {
+  if (!std::isfinite(k_amp) || k_amp < 0)
+    throw std::invalid_argument("k_amp must be finite and >= 0, got " + std::to_string(k_amp));
+  if (!std::isfinite(psi)) throw std::invalid_argument("psi must be finite");
+  if (k_amp == 1.0 && psi == 0.0) return *this;
+  const int W = 2 * harmonics_ + 1;
+  // S_{N-1} = theta_2 + ... + theta_{N-1}, summed in joint order from 0 (as robodolphin.gait does).
+  std::vector<double> prev(W, 0.0), s(W);
+  for (int j = 0; j + 1 < joints_; ++j)
+    for (int i = 0; i < W; ++i) prev[i] += coeffs_[j * W + i];
+  const double* f = coeffs_.data() + (joints_ - 1) * W;
+  for (int i = 0; i < W; ++i) s[i] = prev[i] + f[i];  // S_N
+  shift_series(s.data(), harmonics_, k_amp, psi);
+  std::vector<double> c = coeffs_;
+  double* out = c.data() + (joints_ - 1) * W;
+  for (int i = 0; i < W; ++i) out[i] = s[i] - prev[i];
+  return FourierGait(omega_, harmonics_, std::move(c));
+}
+
+FourierGait FourierGait::with_fluke(double k_amp, double psi, FlukeReference reference) const {
+  return reference == FlukeReference::Pitch ? with_fluke_pitch(k_amp, psi) : with_fluke(k_amp, psi);
+}
+
 FourierGait FourierGait::sinusoids(double omega, const std::vector<double>& amplitude,
                                    const std::vector<double>& phase) {
   if (amplitude.size() != phase.size() || amplitude.empty())

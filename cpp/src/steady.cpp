@@ -267,7 +267,7 @@ std::vector<SweepRecord> sweep(const Robot& robot, const FourierGait& base, cons
           continue;
         }
         try {
-          const FourierGait g = base.with_fluke(rec.k_amp, rec.psi);
+          const FourierGait g = base.with_fluke(rec.k_amp, rec.psi, opt.fluke_reference);
           rec.fluke_amplitude = fluke_amplitude(g);
           std::vector<double> guess, period_speeds;
           double period = 0.0;

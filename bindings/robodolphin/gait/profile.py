@@ -28,7 +28,10 @@ bound the tests hold it to.  The measured value of a fit is
 samples exactly.
 
 Fluke modification: ``theta'_N(t) = k_amp theta_N(t + psi / w)``, applied
-exactly on the coefficients by :meth:`FourierGait.with_fluke`.
+exactly on the coefficients by :meth:`FourierGait.with_fluke`; on the fluke's
+pitch relative to the head instead, ``S'_N(t) = k_amp S_N(t + psi / w)`` with
+``S_j = theta_2 + ... + theta_j``, by :meth:`FourierGait.with_fluke_pitch`
+(the readings of the paper's eq. 26 are :mod:`robodolphin.gait.fluke`).
 
 Amplitude and phase definitions
 -------------------------------
@@ -249,6 +252,29 @@ class FourierGait:
         ``k_amp >= 0``; ``psi`` (rad) any finite value; other joints untouched.
         """
         return self.with_joints([1.0] * (self.n_joints - 1) + [k_amp], [0.0] * (self.n_joints - 1) + [psi])
+
+    def with_fluke_pitch(self, k_amp: float, psi: float) -> "FourierGait":
+        """New gait whose fluke pitch relative to the head is modified (docs/model.md §7.5).
+
+        With ``S_j = theta_2 + ... + theta_j`` (``S_N = phi_N - phi_1``), ``S'_N(t) =
+        k_amp S_N(t + psi / w)``: ``theta'_N = k_amp S_N(t + psi / w) - S_{N-1}(t)``, and
+        theta_2..theta_{N-1} are untouched.  Exact on the coefficients, with the same
+        operations in the same order as the C++ ``FourierGait.with_fluke_pitch``;
+        ``(1, 0)`` returns the coefficients unchanged, bit for bit.
+        """
+        k = _real("k_amp", k_amp)
+        if k < 0:
+            raise ValueError(f"k_amp = {k!r} is invalid: must be >= 0")
+        p = _real("psi", psi)
+        c = self._coeffs.copy()
+        if k == 1.0 and p == 0.0:
+            return FourierGait(self._omega, c)
+        prev = np.zeros(c.shape[1])
+        for j in range(self.n_joints - 1):
+            prev = prev + c[j]  # S_{N-1}, summed in joint order
+        pitch = FourierGait(self._omega, prev + c[-1])  # S_N alone
+        c[-1] = pitch.with_fluke(k, p).coeffs[0] - prev
+        return FourierGait(self._omega, c)
 
     def with_joints(self, factors: Sequence[float], phases: Sequence[float]) -> "FourierGait":
         """New gait with ``theta'_j(t) = a_j theta_j(t + phi_j / w)`` for every joint j = 2..N.

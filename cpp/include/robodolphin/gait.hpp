@@ -7,6 +7,10 @@
 
 namespace robodolphin {
 
+// What the fluke modification (k_amp, psi) acts on: the fluke's joint angle theta_N
+// (the default) or its pitch relative to the head, theta_2 + ... + theta_N.
+enum class FlukeReference { Joint = 0, Pitch = 1 };
+
 class FourierGait {
  public:
   // coeffs: joints x (2H+1), row-major.  Throws std::invalid_argument on a
@@ -29,6 +33,15 @@ class FourierGait {
   // The last (fluke) joint replaced by k_amp * theta_N(t + psi / omega), exactly on
   // the coefficients; the other joints unchanged.  Throws for k_amp < 0 or non-finite input.
   FourierGait with_fluke(double k_amp, double psi) const;
+
+  // The fluke's pitch relative to the head, S_N = theta_2 + ... + theta_N, replaced by
+  // k_amp * S_N(t + psi / omega), with theta_2..theta_{N-1} unchanged:
+  //   theta'_N(t) = k_amp S_N(t + psi / omega) - S_{N-1}(t)   (docs/model.md §7.5).
+  // Exact on the coefficients; (1, 0) returns the gait unchanged, bit for bit.
+  FourierGait with_fluke_pitch(double k_amp, double psi) const;
+
+  // with_fluke or with_fluke_pitch by the reference (gait.fluke_reference).
+  FourierGait with_fluke(double k_amp, double psi, FlukeReference reference) const;
 
   // theta_j = amplitude_j sin(omega t + phase_j): one harmonic per joint.
   static FourierGait sinusoids(double omega, const std::vector<double>& amplitude,

@@ -68,6 +68,9 @@ struct SweepOptions {
   SimOptions sim;                 // from-rest integration settings
   SteadyOptions steady_options;
   int threads = 1;
+  // What each point's (k_amp, psi) modifies: the fluke joint (default) or its pitch
+  // relative to the head (FourierGait::with_fluke_pitch; gait.fluke_reference).
+  FlukeReference fluke_reference = FlukeReference::Joint;
 };
 
 struct SweepRecord {
