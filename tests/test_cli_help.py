@@ -5,7 +5,7 @@ import pytest
 import robodolphin as rd
 from helpers import run_ok
 
-COMMANDS = ["simulate", "gait", "sweep", "optimize", "ks-study", "report", "animate"]
+COMMANDS = ["simulate", "gait", "sweep", "optimize", "ks-study", "report", "animate", "reconcile"]
 
 
 def test_version():
@@ -24,4 +24,6 @@ def test_help_lists_the_files_written_and_the_defaults(command):
     if command == "sweep":
         assert "sweep.csv" in text and "default 0:1:21" in text
     if command == "report":
-        assert "baseline_swim.gif" in text and "fig6_snapshots.png" in text
+        assert "baseline_swim.gif" in text and "fig6_snapshots.png" in text and "reconcile/" in text
+    if command == "reconcile":
+        assert "reconcile.csv" in text and "reconcile.md" in text and "rest60" in text

@@ -5,7 +5,9 @@ optima, the k_s study, the figures equivalent to the paper's Figs. 3-9 and
 ``report.md`` with this project's numbers beside the paper's; beyond the
 paper, the links study (:mod:`robodolphin.links_study`, Fig. 10): link counts
 without a compiled-in model are built on first use, and skipped with a note
-when this machine has no C++ compiler.  Sweeps are
+when this machine has no C++ compiler; the whole-gait study
+(:mod:`robodolphin.gait_study`) and the readings of the paper
+(:mod:`robodolphin.reconcile`, under ``reconcile/``).  Sweeps are
 stored under the output directory and resume when the command is rerun.
 """
 
@@ -23,27 +25,15 @@ from . import config as _config
 from . import figures
 from . import gait_study
 from . import links_study
+from . import reconcile
 from . import style
 from . import study
 from . import sweep as _sweep
 from .gait.export import gait_summary
+from .paper import PAPER
 from .progress import phase
 from .provenance import provenance
 from .writers import atomic_open, write_json
-
-# The paper's figures (docs/model.md, "The paper's results"), for comparison
-# only: never used in a computation.
-PAPER = {
-    "baseline_steady_speed": 0.543,
-    "ks1_k_amp": 1.0,
-    "ks1_psi_deg": 25.0,
-    "ks1_speed": 0.62,
-    "ks1_negative_psi": "(35, 103)",
-    "ksmax_k_amp": 3.8,
-    "ksmax_psi_deg": 2.0,
-    "torque_before": [0.943, 0.579, 0.199],
-    "torque_after": [1.372, 0.819, 0.253],
-}
 
 GRIDS = {
     # (k_amp count for k_s = 1, psi count, k_amp count for ks_max, ks values, ks k-count, ks psi count)
@@ -202,6 +192,12 @@ def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: i
         save(figures.links_study(lrows), "fig10_links_study")
     links_time = time.perf_counter() - t0
 
+    # Beyond the paper: its map under other readings of the paper (docs/model.md §13).
+    phase("report: readings of the paper", progress)
+    t0 = time.perf_counter()
+    rec = reconcile.run(cfg, os.path.join(out, "reconcile"), size=size, jobs=jobs, progress=progress, argv=argv)
+    rec_time = time.perf_counter() - t0
+
     bes = best["summary"]
     n_points = len(rows1) + len(rowsm)
     summary = {
@@ -223,12 +219,13 @@ def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: i
         "ks_study": ks_rows,
         "sensitivity": sens,
         "gait_study": gsec,
+        "reconcile": {k: v for k, v in rec.items() if k != "paper"},
         "links_study": {"rows": lrows, "enough_links": links_study.enough_links(lrows) if lrows else None,
                         "tolerance": links_study.TOLERANCE, "skipped": {str(k): v for k, v in skipped.items()}},
         "grid": {"k_s=1": [kc1, pc], "k_s=max": [kcm, pc], "ks_study": [nks, kks, pks]},
         "timing_s": {"baseline": baseline_time, "sweep_ks1": sweep1_time, "sweep_ksmax": sweepm_time,
                      "ks_study": ks_time, "sensitivity": sens_time,
-                     "links_study": links_time, "gait_study": gait_time, "total": time.perf_counter() - t_start,
+                     "links_study": links_time, "gait_study": gait_time, "reconcile": rec_time, "total": time.perf_counter() - t_start,
                      "per_sweep_point": (sweep1_time + sweepm_time) / max(1, n_points)},
         "jobs": jobs,
         "files": files,
@@ -322,6 +319,8 @@ def markdown(s: dict) -> str:
         "",
         *gait_study.markdown(s["gait_study"]),
         "",
+        *reconcile.markdown(s["reconcile"]),
+        "",
         "## Figures",
         "",
         "The baseline gait on its steady cycle (two periods at half speed; `robodolphin animate` makes",
@@ -362,7 +361,8 @@ def markdown(s: dict) -> str:
         "",
         f"Run time: {t['total']:.1f} s on {s['jobs']} thread(s) (baseline {t['baseline']:.1f} s, k_s = 1 sweep "
         f"{t['sweep_ks1']:.1f} s, k_s = max sweep {t['sweep_ksmax']:.1f} s, k_s study {t['ks_study']:.1f} s, "
-        f"links study {t['links_study']:.1f} s, whole-gait optimization {t['gait_study']:.1f} s; "
+        f"links study {t['links_study']:.1f} s, whole-gait optimization {t['gait_study']:.1f} s, "
+        f"readings of the paper {t['reconcile']:.1f} s; "
         f"{t['per_sweep_point'] * 1e3:.1f} ms per sweep point with both objectives).",
         "",
     ]

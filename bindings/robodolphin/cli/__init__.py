@@ -20,7 +20,7 @@ from typing import Sequence
 from .._version import __version__
 from ..sim import SimulationError
 from ..store import StoreError
-from . import media, model, robots, run, studies
+from . import media, model, reconcile, robots, run, studies
 from .common import EXIT_USAGE
 
 
@@ -37,6 +37,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     run.add_parsers(sub)
     studies.add_parsers(sub)
+    reconcile.add_parsers(sub)
     media.add_parsers(sub)
     model.add_parsers(sub)
     robots.add_parsers(sub)

@@ -310,7 +310,8 @@ def add_parsers(sub) -> None:
                "fig3_speed_map_ks1_from_rest.png, fig4_joint_angles.png, fig5_speeds.png, "
                "fig6_snapshots.png, fig7_torques.png, fig8_speed_map_ksmax.png, fig9_ks_study.png "
                "(--format adds .svg/.pdf of each), baseline_swim.gif (the baseline's steady cycle), "
-               "and the resumable sweeps sweep_ks1/, sweep_ksmax/, ks_study/.")
+               "the resumable sweeps sweep_ks1/, sweep_ksmax/, ks_study/, and reconcile/ (the paper's "
+               "features under other readings of the paper, as `robodolphin reconcile` writes them).")
     add_common(p)
     size = p.add_mutually_exclusive_group()
     size.add_argument("--quick", action="store_true", help="small grids (a smoke run)")
