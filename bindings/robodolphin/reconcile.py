@@ -219,8 +219,8 @@ def evaluate_reading(cfg: dict, reading: Reading, size: str = "default", *, jobs
 
     # Torque amplitudes on the steady cycle (the paper's Fig. 7: after the steady state is reached).
     steady = _sweep.settings_from_config(rcfg, "steady", both=False)
-    tb, ta = evaluate.evaluate_points(robot, base, [(1.0, 0.0), (opt1["k_amp"], opt1["psi_deg"])], steady,
-                                      fluke=fluke)
+    tb, ta, t25 = evaluate.evaluate_points(
+        robot, base, [(1.0, 0.0), (opt1["k_amp"], opt1["psi_deg"]), (1.0, PAPER["ks1_psi_deg"])], steady, fluke=fluke)
     joints = robot.links - 1
     lead_before = fluke_lead(rcfg, 1.0, 0.0)
     lead_after = fluke_lead(rcfg, opt1["k_amp"], opt1["psi_deg"])
@@ -234,6 +234,9 @@ def evaluate_reading(cfg: dict, reading: Reading, size: str = "default", *, jobs
         "ks1_optimum": {"k_amp": opt1["k_amp"], "psi_deg": opt1["psi_deg"], "speed": opt1["speed"],
                         "grid_best": opt1["grid_best"], "evaluations": opt1["evaluations"]},
         "speed_at_paper_optimum": ref[column],
+        # The paper's optimum gait (1, 25 deg) in this reading: tau_1 against the baseline's, the fluke's lead.
+        "paper_optimum_torque_ratio": t25["tau1_amplitude"] / tb["tau1_amplitude"],
+        "paper_optimum_fluke_lead_deg": fluke_lead(rcfg, 1.0, PAPER["ks1_psi_deg"]),
         "negative_band_deg": band,
         "ks_max": ks,
         "ksmax_optimum": {"k_amp": optm["k_amp"], "psi_deg": optm["psi_deg"], "speed": optm["speed"],
@@ -320,7 +323,8 @@ CSV_COLUMNS = (
     "speed_at_1_25", "d_gain_at_1_25", "negative_band_deg", "band_overlap",
     "ks_max", "ksmax_k_amp", "ksmax_psi_deg", "ksmax_speed", "d_ksmax_k_amp", "d_ksmax_psi_deg",
     "tau_before", "d_tau_before_rel", "tau_after", "d_tau_after_rel", "tau1_ratio", "d_tau1_ratio",
-    "fluke_lead_before_deg", "fluke_lead_after_deg", "optimum_near_25_deg", "band_overlaps_35_103", "verdict", "wall_time_s",
+    "fluke_lead_before_deg", "fluke_lead_after_deg", "tau1_ratio_at_1_25", "fluke_lead_at_1_25_deg",
+    "optimum_near_25_deg", "band_overlaps_35_103", "verdict", "wall_time_s",
 )
 
 
@@ -333,6 +337,7 @@ def csv_row(f: dict) -> list:
             d["ksmax_psi_deg"], " / ".join(f"{v:.4f}" for v in f["torque_before"]), d["torque_before_rel"],
             " / ".join(f"{v:.4f}" for v in f["torque_after"]), d["torque_after_rel"], f["torque_ratio"],
             d["torque_ratio"], f["fluke_lead_deg"]["before"], f["fluke_lead_deg"]["after"],
+            f["paper_optimum_torque_ratio"], f["paper_optimum_fluke_lead_deg"],
             f["criteria"]["optimum_near_25_deg"], f["criteria"]["band_overlaps_35_103"], f["verdict"],
             f["wall_time_s"]]
 
@@ -350,14 +355,13 @@ def _n(x: Any, nd: int = 3, sign: bool = False) -> str:
 def table(rows: Sequence[dict]) -> list[str]:
     """The reconciliation table: reading -> each feature's value (its distance from the paper's)."""
     P = PAPER
-    gain = P["ks1_speed"] - P["baseline_steady_speed"]
     ratio = P["torque_after"][0] / P["torque_before"][0]
     lines = [
-        "| reading | baseline (m/s) | k_s = 1 optimum (k*, psi*): speed | speed at (1, 25°) − baseline | "
+        "| reading | baseline (m/s) | k_s = 1 optimum (k*, psi*): speed | "
         "negative band at k = 1 (deg) | k_s = 0.5π/b optimum (k*, psi*) | torques before (N m) | "
         "torques after (N m): τ1 after / before | fluke lead on the joint before it, before → after | verdict |",
-        "|---|---|---|---|---|---|---|---|---|---|",
-        f"| **paper** | {P['baseline_steady_speed']} | (1, 25°): {P['ks1_speed']} | {gain:+.3f} | (35, 103) | "
+        "|---|---|---|---|---|---|---|---|---|",
+        f"| **paper** | {P['baseline_steady_speed']} | (1, 25°): {P['ks1_speed']} | (35, 103) | "
         f"(3.8, 2°) | {' / '.join(map(str, P['torque_before']))} | {' / '.join(map(str, P['torque_after']))}: "
         f"{ratio:.3f} | not stated → nearly in phase (advanced) | |",
     ]
@@ -368,8 +372,6 @@ def table(rows: Sequence[dict]) -> list[str]:
             f"({_n(o1['k_amp'], 2)}, {_n(o1['psi_deg'], 1)}°): {_n(o1['speed'])} "
             f"(Δk {_n(d['ks1_k_amp'], 2, True)}, Δψ {_n(d['ks1_psi_deg'], 1, True)}°, "
             f"Δv {_n(d['ks1_speed'], sign=True)}) | "
-            f"{_n(f['speed_at_paper_optimum'] - f['baseline_speed'], sign=True)} "
-            f"(Δ {_n(d['gain_at_paper_optimum'], sign=True)}) | "
             f"{band_text(f['negative_band_deg'])} (IoU {_n(d['band_overlap'], 2)}) | "
             f"({_n(om['k_amp'], 2)}, {_n(om['psi_deg'], 1)}°) of k_s {_n(f['ks_max'], 2)} "
             f"(Δk {_n(d['ksmax_k_amp'], 2, True)}, Δψ {_n(d['ksmax_psi_deg'], 1, True)}°) | "
@@ -378,6 +380,20 @@ def table(rows: Sequence[dict]) -> list[str]:
             f"{_n(f['torque_ratio'])} ({_n(d['torque_ratio'], sign=True)}) | "
             f"{_n(f['fluke_lead_deg']['before'], 1, True)}° → {_n(f['fluke_lead_deg']['after'], 1, True)}° | "
             f"**{f['verdict']}** |")
+    return lines
+
+
+def paper_optimum_table(rows: Sequence[dict]) -> list[str]:
+    """The paper's optimum gait (1, 25 deg) in each reading, against what the paper says of it."""
+    P = PAPER
+    lines = ["| reading | speed at (1, 25°) − baseline (m/s) | τ1 at (1, 25°) / baseline | "
+             "fluke lead on the joint before it at (1, 25°) |", "|---|---|---|---|",
+             f"| **paper** | {P['ks1_speed'] - P['baseline_steady_speed']:+.3f} | "
+             f"{P['torque_after'][0] / P['torque_before'][0]:.3f} | nearly in phase (advanced) |"]
+    for f in rows:
+        lines.append(f"| {f['name']} | {_n(f['speed_at_paper_optimum'] - f['baseline_speed'], sign=True)} "
+                     f"(Δ {_n(f['distance']['gain_at_paper_optimum'], sign=True)}) | "
+                     f"{_n(f['paper_optimum_torque_ratio'])} | {_n(f['paper_optimum_fluke_lead_deg'], 1, True)}° |")
     return lines
 
 
@@ -409,7 +425,8 @@ def markdown(s: dict) -> list[str]:
     for verdict in ("consistent", "partly", "ruled out"):
         names = [f["name"] for f in rows if f["verdict"] == verdict]
         lines.append(f"- **{verdict}**: {', '.join(names) if names else 'none'}")
-    lines += ["", *findings(rows)]
+    lines += ["", *findings(rows), "", "The paper's own optimum gait, (k_amp, psi) = (1, 25°), in each reading "
+              "(speeds as above, torques on the steady cycle):", "", *paper_optimum_table(rows)]
     if s["skipped"]:
         lines += ["", f"Skipped (this build has no added-mass model, `hydro.C_a`): {', '.join(s['skipped'])}."]
     failed = sum(f["failed_points"] for f in rows)

@@ -10,6 +10,8 @@ step of the way from the wave to the servo table:
   :class:`GaitSamples`, :func:`chain_points`);
 - :mod:`.profile`: the smooth periodic profiles (:class:`FourierGait`, the fluke
   modification, :func:`fit_gait`);
+- :mod:`.fluke`: the readings of the fluke modification (what it modifies, the sense and the
+  unit of psi: :class:`~.fluke.FlukeModification`, the ``[gait]`` keys of docs/model.md §7.5);
 - :mod:`.export`: the servo joint table and the summary.
 
 The configuration (``[robot]``, ``[wave]``, ``[gait]``) is read by
