@@ -82,7 +82,9 @@ def test_added_mass_reading_only_with_the_key(monkeypatch):
     todo, skipped = R.readings()
     assert not skipped and "added_mass" in [r.name for r in todo]
     added = next(r for r in todo if r.name == "added_mass")
-    assert added.config(rd.default_config())["hydro"]["C_a"] == [1.0, 1.0, 1.0, 1.0]
+    default = rd.default_config()
+    on = [1.0] * len(default["robot"]["mass"]) if isinstance(default["hydro"]["C_a"], list) else 1.0
+    assert added.config(default)["hydro"]["C_a"] == on
 
 
 def test_unknown_reading_names_are_refused():

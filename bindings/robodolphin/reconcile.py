@@ -404,9 +404,9 @@ def markdown(s: dict) -> list[str]:
     lines = [
         "## Readings of the paper (reconciliation)",
         "",
-        "The paper's k_s = 1 map is not reproduced in shape by this model's definitions. Here its five",
-        "headline features are computed under other readings of what the paper leaves open, one at a time",
-        "and in combinations (docs/model.md §13 defines each; `robodolphin reconcile` runs this alone).",
+        "The paper's five headline features, computed under readings of what the paper leaves open (what",
+        "the fluke modification acts on, the sense and unit of psi, the objective, the plate force, added",
+        "mass), one at a time and in combinations (docs/model.md §13 defines each; `robodolphin reconcile`).",
         f"Grids: k_s = 1 on {g['ks1_k_amp']} x {g['ks1_psi']} points (k_amp 0..1 x psi 0..180 deg), "
         f"k_s = 0.5π/b on {g['ksmax_k_amp']} x {g['ksmax_psi']}, each optimum refined by Nelder-Mead "
         f"(at most {g['refinement_evaluations']} evaluations). Speeds are limit-cycle means, or means from rest",
