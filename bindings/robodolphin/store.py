@@ -62,6 +62,45 @@ def digest(doc: Any) -> str:
     return hashlib.sha256(canonical(doc).encode()).hexdigest()
 
 
+class DirectoryLock:
+    """An exclusive lock on a directory's work (flock on ``DIR/name``), released by the kernel when
+    the process ends however it ends.  A second holder is refused with a ConfigError naming the
+    first one's pid, host and start."""
+
+    def __init__(self, directory: str, name: str, what: str):
+        self.path = os.path.join(directory, name)
+        fh = open(self.path, "a+")
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = ""
+            for _ in range(5):  # the holder writes its line right after taking the lock
+                fh.seek(0)
+                holder = fh.read().strip()
+                if holder:
+                    break
+                time.sleep(0.02)
+            fh.close()
+            raise ConfigError(f"--out {directory}: another {what} ({holder or 'another process'}) is writing into "
+                              "this directory; wait for it to finish or use another --out") from None
+        fh.seek(0)
+        fh.truncate()
+        fh.write(f"pid {os.getpid()} on {socket.gethostname()}, since {time.strftime('%Y-%m-%d %H:%M:%S')}\n")
+        fh.flush()
+        self._fh = fh
+
+    def release(self) -> None:
+        if self._fh is not None:
+            self._fh.close()  # releases the flock
+            self._fh = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.release()
+
+
 class StoreError(RuntimeError):
     """The store could not be written (disk full, permissions): the message names the file
     and what was kept."""
@@ -96,21 +135,7 @@ class SweepStore:
 
     # --- lifetime ----------------------------------------------------------------
     def _acquire_lock(self):
-        path = os.path.join(self.dir, LOCK_NAME)
-        fh = open(path, "a+")
-        try:
-            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            fh.seek(0)
-            holder = fh.read().strip() or "another process"
-            fh.close()
-            raise ConfigError(f"--out {self.dir}: another sweep ({holder}) is writing into this directory; "
-                              "wait for it to finish or use another --out") from None
-        fh.seek(0)
-        fh.truncate()
-        fh.write(f"pid {os.getpid()} on {socket.gethostname()}, since {time.strftime('%Y-%m-%d %H:%M:%S')}\n")
-        fh.flush()
-        return fh
+        return DirectoryLock(self.dir, LOCK_NAME, "sweep")
 
     def _open(self) -> sqlite3.Connection:
         try:
@@ -132,7 +157,7 @@ class SweepStore:
                 db.close()
             self.db = None
         if self._lock is not None:
-            self._lock.close()  # releases the flock
+            self._lock.release()
             self._lock = None
 
     def __enter__(self):
@@ -168,7 +193,14 @@ class SweepStore:
             self.db.execute("BEGIN IMMEDIATE")
             fn()
             self.db.execute("COMMIT")
-        except sqlite3.Error as e:
+        except BaseException as e:
+            # Whatever stopped the transaction (an error, Ctrl-C between statements), it must not
+            # stay open: the next write, or the exports, would run inside it.
+            if not isinstance(e, sqlite3.Error):
+                with contextlib.suppress(sqlite3.Error):
+                    if self.db.in_transaction:
+                        self.db.execute("ROLLBACK")
+                raise
             with contextlib.suppress(sqlite3.Error):
                 self.db.execute("ROLLBACK")
             kept = f"{self.count_safely()} finished points are kept there; free space and rerun to resume"

@@ -9,6 +9,7 @@ point is :func:`optimize` (from :mod:`robodolphin.optimize`).
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import json
 import os
@@ -120,10 +121,12 @@ def run_sweep(
         raise _config.ConfigError(f"--backend must be threads or dask, got {backend!r}")
     keys = [str(k) for k in keys]
     for k in keys:
-        vary.parse_key(k)
+        vary.check_varied(k)
     points = [tuple(float(v) for v in p) for p in points]
     if any(len(p) != len(keys) for p in points):
         raise _config.ConfigError(f"every point needs one value per key ({', '.join(keys)})")
+    if len(set(points)) != len(points):
+        raise _config.ConfigError("the points must be distinct (a grid axis repeats a value)")
     if len(points) > MAX_POINTS:
         raise _config.ConfigError(f"{len(points)} points; at most {MAX_POINTS} per sweep")
     check_points(cfg, keys, points)
@@ -180,6 +183,14 @@ def run_sweep(
             evaluate = functools.partial(compute_chunk, json.dumps(cfg, sort_keys=True), settings.as_dict(), keys)
             _dask.run_chunks(todo, evaluate, finished, scheduler=scheduler, workers=jobs)
     finally:
+        if store is not None:
+            # The exports and the count are read back from the database, so they hold exactly what
+            # is stored (a point committed just as an interruption arrived included).
+            with contextlib.suppress(Exception):
+                stored = store.done(hashes)
+                for i, h in enumerate(hashes):
+                    if results[i] is None and h in stored:
+                        results[i] = stored[h]
         if stats is not None:
             stats["finished"] = sum(r is not None for r in results)
         if store is not None:
