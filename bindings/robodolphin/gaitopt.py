@@ -28,7 +28,9 @@ import numpy as np
 from . import config as _config
 from . import sweep as _sweep
 from . import vary
-from .evaluate import SweepSettings, objective_value
+from .evaluate import SweepSettings, columns, objective_value
+from .store import DirectoryLock
+from .writers import cell, write_csv
 
 DEFAULT_GENERATIONS = 30
 
@@ -94,17 +96,36 @@ def optimize_gait(
     Returns ``point`` (key -> value), ``row`` (its sweep row), ``value`` (the
     objective, in its own sense: cost of transport minimized is reported as
     the cost), ``seed_best``, ``evaluations``, ``path`` (per generation: the
-    best feasible so far) and ``feasible_evaluations``.
+    best feasible so far) and ``feasible_evaluations``.  With ``out_dir``, every
+    evaluation is stored in ``out_dir/evaluations/`` (a rerun reuses them) and
+    listed in ``out_dir/evaluations.csv``; one optimization at a time may use it.
     """
-    from cmaes import CMA
-
     max_torque = dict(max_torque or {})
     check_limits(cfg, max_torque)
     axes = list(axes)
     if not axes:
         raise _config.ConfigError("optimize needs at least one varied key (--vary, --k-amp or --psi-deg)")
-    if not 1 <= generations <= 10_000:
-        raise _config.ConfigError(f"--generations must be in [1, 10000], got {generations}")
+    if isinstance(generations, bool) or not isinstance(generations, int) or not 1 <= generations <= 10_000:
+        raise _config.ConfigError(f"--generations must be an integer in [1, 10000], got {generations!r}")
+    if population is not None and (isinstance(population, bool) or not isinstance(population, int)
+                                   or not 2 <= population <= 10_000):
+        raise _config.ConfigError(f"--population must be an integer in [2, 10000], got {population!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**32:
+        raise _config.ConfigError(f"--seed must be an integer in [0, 2**32), got {seed!r}")
+    if out_dir is None:
+        return _optimize(cfg, axes, objective, max_torque, generations, population, seed, jobs, backend,
+                         scheduler, None, progress, on_generation, seeds)
+    os.makedirs(out_dir, exist_ok=True)
+    # One optimization per directory for its whole run (each generation's sweep locks only its own).
+    with DirectoryLock(out_dir, ".optimize.lock", "optimization"):
+        return _optimize(cfg, axes, objective, max_torque, generations, population, seed, jobs, backend,
+                         scheduler, out_dir, progress, on_generation, seeds)
+
+
+def _optimize(cfg, axes, objective, max_torque, generations, population, seed, jobs, backend, scheduler,
+              out_dir, progress, on_generation, seeds) -> dict:
+    from cmaes import CMA
+
     keys = [a.key for a in axes]
     lo = np.array([min(a.values) for a in axes], dtype=float)
     hi = np.array([max(a.values) for a in axes], dtype=float)
@@ -139,7 +160,7 @@ def optimize_gait(
     seed_best = None if best_p is None else {"point": dict(zip(keys, best_p)),
                                              "value": _reported(best_r, objective)}
     start = np.array(best_p if best_p is not None else (lo + hi) / 2, dtype=float)
-    mean = np.where(free, (start - lo) / span, 0.5)
+    mean = np.where(free, (start - lo) / span, 0.0)  # a fixed key stays at its one value, lo
     d = int(free.sum())
     path = []
     if d > 0:
@@ -165,6 +186,10 @@ def optimize_gait(
                 on_generation(gen + 1, step)
             if opt.should_stop():
                 break
+    if out_dir is not None:
+        cols = columns(len(cfg["robot"]["mass"]) - 1, keys)
+        write_csv(os.path.join(out_dir, "evaluations.csv"), cols,
+                  ([cell(r[c]) for c in cols] for r in evaluated.values()))
     if best_r is None:
         raise RuntimeError("no feasible gait: every evaluated point failed, or broke a torque limit")
     return {
