@@ -136,7 +136,8 @@ def _row(rec: dict, total_mass: float, joints: int) -> dict:
         "mean_speed_from_rest": rec["mean_speed_from_rest"],
         "mean_power_w": power,
         "cost_of_transport": cost_of_transport(power, total_mass, speed_for_cot),
-        "settle_time_s": rec["settle_time"],
+        # The settle time belongs to the run from rest: none without one.
+        "settle_time_s": rec["settle_time"] if math.isfinite(rec["mean_speed_from_rest"]) else math.nan,
         "mean_u2": st["mean_u2"] if ok else math.nan,
         "peak_alpha_deg": math.degrees(st["peak_alpha"]) if ok else math.nan,
         "status": st["status"] if st else ("error" if rec["error"] else "ok"),
@@ -217,12 +218,17 @@ def objective_value(row: dict, objective: str) -> float:
     raise ValueError(f"objective must be one of {', '.join(OBJECTIVES)}, got {objective!r}")
 
 
-@functools.lru_cache(maxsize=64)
+# Large enough for the groups of a big --vary grid: check_points builds every group once before
+# the sweep, and the sweep then finds them here (a robot and a gait are a few kB).
+_CACHE = 4096
+
+
+@functools.lru_cache(maxsize=_CACHE)
 def _fit(fit_json: str):
     return _config.fitted_gait(json.loads(fit_json))
 
 
-@functools.lru_cache(maxsize=64)
+@functools.lru_cache(maxsize=_CACHE)
 def _built(cfg_json: str):
     """The robot and C++ base gait of a configuration (built once per process)."""
     cfg = json.loads(cfg_json)
@@ -289,6 +295,8 @@ def evaluate_grid_points(
     rows: list[dict | None] = [None] * len(points)
 
     def run_group(item, n_threads):
+        if stop is not None and stop.is_set():
+            return  # interrupted: no more groups (their points stay unreported)
         group, idx = item
         gcfg = group_config(cfg, keys, group)
         robot, base = built(gcfg)

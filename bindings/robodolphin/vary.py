@@ -88,7 +88,7 @@ def set_value(cfg: dict, key: str, value: float) -> None:
         old = cfg[section][name]
         if isinstance(old, (bool, str, list)):
             raise _config.ConfigError(f"--vary {key}: {section}.{name} is not a number"
-                                      + (" (vary one element: {key}[i])" if isinstance(old, list) else ""))
+                                      + (f" (vary one element: {key}[i])" if isinstance(old, list) else ""))
         cfg[section][name] = float(value)
         return
     lst = _list_for(cfg, section, name)
@@ -147,10 +147,25 @@ def parse_vary(text: str) -> Axis:
     return Axis(key, tuple(float(v) for v in parse_values(spec, f"--vary {key}")))
 
 
+def check_varied(key: str) -> None:
+    """A key a sweep can vary: not the sweep's own settings, not a drawing-only key."""
+    section, name, _ = parse_key(key)
+    if section == "sim":
+        raise _config.ConfigError(f"--vary {key}: [sim] holds the sweep's own settings (one value per sweep); "
+                                  "run one sweep per value, with --set")
+    if f"{section}.{name}" in _config.DRAWING_KEYS:
+        raise _config.ConfigError(f"--vary {key}: {section}.{name} is drawing only and changes no number")
+
+
 def check_axes(axes: Sequence[Axis]) -> None:
     keys = [a.key for a in axes]
     if len(set(keys)) != len(keys):
         raise _config.ConfigError(f"--vary: a key is given twice ({', '.join(keys)})")
+    for a in axes:
+        check_varied(a.key)
+        if len(set(a.values)) != len(a.values):
+            raise _config.ConfigError(f"{a.key}: the values repeat ({', '.join(f'{v:g}' for v in a.values)}); "
+                                      "give COUNT 1 for a single value")
     n = math.prod(len(a.values) for a in axes)
     if n > MAX_POINTS:
         raise _config.ConfigError(f"the grid has {' x '.join(str(len(a.values)) for a in axes)} = {n} points; "
