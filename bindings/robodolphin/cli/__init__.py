@@ -47,10 +47,13 @@ def build_parser() -> argparse.ArgumentParser:
 DEBUG_ENV = "ROBODOLPHIN_DEBUG"
 
 
-def _fail(command: str, kind: str, err: BaseException, debug: bool) -> None:
+def _fail(command: str, kind: str, err: BaseException, debug: bool, shown: BaseException | None = None) -> None:
+    """One line naming ``shown`` (default ``err``); with --debug first the traceback of ``err``, the
+    exception that was raised (not a message built from it, which has none)."""
     if debug:
         traceback.print_exception(err)
-    text = " ".join(str(err).split()) or type(err).__name__
+    shown = err if shown is None else shown
+    text = " ".join(str(shown).split()) or type(shown).__name__
     print(f"robodolphin {command}: {kind}: {text}", file=sys.stderr)
 
 
@@ -78,7 +81,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt as e:
         if debug:
             traceback.print_exception(e)
-        print(f"\nrobodolphin {command}: {e or 'interrupted'}", file=sys.stderr)
+        print(f"\nrobodolphin {command}: {str(e) or 'interrupted'}", file=sys.stderr)
         return 130
     except ValueError as e:  # ConfigError and every validation error name the key
         _fail(command, "error", e, debug)
@@ -94,11 +97,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
     except OSError as e:
         where = f" {e.filename}" if e.filename else ""
-        _fail(command, "error", OSError(f"cannot write or read{where}: {e.strerror or e}"), debug)
+        _fail(command, "error", e, debug, OSError(f"cannot write or read{where}: {e.strerror or e}"))
         return 1
     except Exception as e:  # noqa: BLE001 - a bug: still one line, the traceback on --debug
-        _fail(command, "internal error", RuntimeError(f"{type(e).__name__}: {e} (rerun with --debug for the "
-                                                       "traceback)"), debug)
+        hint = "" if debug else " (rerun with --debug for the traceback)"
+        _fail(command, "internal error", e, debug, RuntimeError(f"{type(e).__name__}: {e}{hint}"))
         return 1
 
 

@@ -38,10 +38,16 @@ def _sweep_rows(args, cfg, argv, grid_axes, out, label="sweep", stats=None):
             meta_extra=meta, label=label, stats=stats, grid_axes=grid_axes,
         )
     except KeyboardInterrupt:
-        done = stats.get("finished", 0)
-        where = (f"{done} of {len(pts)} points are kept in {os.path.join(out, _sweep.DB_NAME)} "
-                 "(exported to sweep.csv); rerun the same command to resume") if out else \
-            "nothing was kept (no --out)"
+        db = os.path.join(out, _sweep.DB_NAME) if out else None
+        if db is None:
+            where = "nothing was kept (no --out)"
+        elif not os.path.exists(db):
+            where = "before the first point was stored; nothing was kept"
+        elif "finished" not in stats:  # before this run's store opened: an earlier run's points stay
+            where = f"before the sweep started; the points of earlier runs stay in {db}"
+        else:
+            where = (f"{stats['finished']} of {len(pts)} points are kept in {db} "
+                     "(exported to sweep.csv); rerun the same command to resume")
         raise Interrupted(f"interrupted: {where}") from None
     return rows, settings
 
@@ -59,17 +65,35 @@ def _save_map(rows, objective, path, *args, formats=()) -> str | None:
     return figures.save(figures.speed_map(rows, objective, *args), path, formats)
 
 
+# Each objective's own output: the column a sweep's figure draws, and its unit.
+_OBJECTIVE_VAR = {"steady": "steady_speed", "from-rest": "mean_speed_from_rest",
+                  "cost-of-transport": "cost_of_transport", "speed-per-power": "speed_per_power"}
+_OBJECTIVE_UNIT = {"steady": "m/s", "from-rest": "m/s", "cost-of-transport": "(dimensionless)",
+                   "speed-per-power": "m/s per W"}
+
+
 def _save_grid(rows, grid_axes, cfg, objective, path, formats=()) -> str | None:
-    """A 2-D grid of any keys as a map of the objective's variable, a 1-D grid as line plots."""
-    var = {"from-rest": "mean_speed_from_rest", "cost-of-transport": "cost_of_transport"}.get(objective,
-                                                                                               "steady_speed")
-    if not any(math.isfinite(r[var]) for r in rows):
+    """A 2-D grid of any keys as a map of the objective's own variable, a 1-D grid as line plots."""
+    var = _OBJECTIVE_VAR[objective]
+    values = [_reported(r, objective) for r in rows]
+    if not any(math.isfinite(v) for v in values):
         print(f"notice: no point has a finite {var}; {os.path.basename(path)} not drawn", file=sys.stderr)
         return None
     ds = gridded.to_dataset(rows, [a.key for a in grid_axes], [a.values for a in grid_axes],
                             len(cfg["robot"]["mass"]) - 1)
+    if var not in ds:  # speed per power is no column: the objective's own values, on the grid
+        ds[var] = (ds["steady_speed"].dims,
+                   np.asarray(values, dtype=float).reshape(ds["steady_speed"].shape), {"units": "m s-1 W-1"})
     fig = figures.grid_map(ds, var) if len(grid_axes) == 2 else figures.grid_lines(ds)
     return figures.save(fig, path, formats)
+
+
+def _reported(row, objective) -> float:
+    """The objective in its own sense and unit (a cost as a cost); NaN where it is undefined."""
+    v = _sweep.objective_value(row, objective)
+    if not math.isfinite(v):
+        return math.nan
+    return -v if objective == "cost-of-transport" else v
 
 
 def _best(rows, objective):
@@ -88,7 +112,7 @@ def cmd_sweep(args, argv) -> int:
     best = _best(rows, args.objective)
     failed = sum(r["status"] in ("failed", "error") for r in rows)
     keys = [a.key for a in grid_axes]
-    if out and keys == list(vary.FLUKE_KEYS):
+    if out and keys == list(vary.FLUKE_KEYS) and args.objective in ("steady", "from-rest"):
         _save_map(rows, args.objective, os.path.join(out, "speed_map.png"), formats=args.format)
     elif out and len(keys) <= 2:
         _save_grid(rows, grid_axes, cfg, args.objective, os.path.join(out, "sweep.png"), args.format)
@@ -98,7 +122,9 @@ def cmd_sweep(args, argv) -> int:
         "keys": keys,
         "best": None if best is None else {
             **_point(best, grid_axes), "k_amp": best["k_amp"], "psi_deg": best["psi_deg"],
-            "speed": _sweep.objective_value(best, args.objective),
+            "value": _reported(best, args.objective), "unit": _OBJECTIVE_UNIT[args.objective],
+            "speed": best["mean_speed_from_rest" if args.objective == "from-rest" else "steady_speed"],
+            "cost_of_transport": best["cost_of_transport"], "mean_power_w": best["mean_power_w"],
             "steady_speed": best["steady_speed"], "mean_speed_from_rest": best["mean_speed_from_rest"],
         },
         "csv": os.path.join(out, "sweep.csv") if out else None,
@@ -109,7 +135,12 @@ def cmd_sweep(args, argv) -> int:
     lines = [f"sweep: {len(rows)} points ({failed} failed) in {wall:.1f} s"]
     if best is not None:
         where = " ".join(f"{k}={v:g}" for k, v in _point(best, grid_axes).items())
-        lines.append(f"  best {args.objective}: {where} speed {s['best']['speed']:.5f} m/s")
+        b = s["best"]
+        if args.objective in ("steady", "from-rest"):
+            lines.append(f"  best {args.objective}: {where} speed {b['speed']:.5f} m/s")
+        else:
+            lines.append(f"  best {args.objective}: {where} {args.objective} {b['value']:.5g} {b['unit']} "
+                         f"(steady speed {b['steady_speed']:.5f} m/s, power {b['mean_power_w']:.4g} W)")
     emit(args, s, lines)
     return 0
 

@@ -16,6 +16,7 @@ OUTPUT_LABEL = {
     "mean_speed_from_rest": OBJECTIVE_LABEL["from-rest"],
     "cost_of_transport": "cost of transport $P / (m g \\bar u_1)$",
     "mean_power_w": "mean joint power (W)",
+    "speed_per_power": "steady speed per joint power (m/s per W)",
 }
 
 
