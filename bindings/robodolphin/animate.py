@@ -18,6 +18,7 @@ rate).  A clip of duration D has ``round(D fps / (speed frame_every))`` frames.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
 import math
@@ -309,12 +310,33 @@ def _write_mp4(frames: _Frames, out: str, rate: float, bar: Progress) -> None:
     import imageio.v2 as iio
 
     tmp = out + ".part.mp4"
-    with iio.get_writer(tmp, format="FFMPEG", fps=rate, codec="libx264", quality=7, macro_block_size=2,
-                        ffmpeg_log_level="error", pixelformat="yuv420p") as w:
-        for i in range(len(frames.clip)):
-            w.append_data(frames.draw(i))
-            bar.update(1)
-    os.replace(tmp, out)
+    with _removed_on_error(tmp):
+        w = iio.get_writer(tmp, format="FFMPEG", fps=rate, codec="libx264", quality=7, macro_block_size=2,
+                           ffmpeg_log_level="error", pixelformat="yuv420p")
+        try:
+            for i in range(len(frames.clip)):
+                w.append_data(frames.draw(i))
+                bar.update(1)
+        except BaseException:
+            # imageio's writer does not close itself on an error (its __exit__ skips close): ffmpeg
+            # would run on and could create the file after it is removed.  Stop it first.
+            with contextlib.suppress(Exception):
+                w.close()
+            raise
+        w.close()
+        os.replace(tmp, out)
+
+
+@contextlib.contextmanager
+def _removed_on_error(tmp: str):
+    """A half-written file is removed whatever stops the writing (an error, Ctrl-C): only a
+    finished video is renamed into place, and none is left behind."""
+    try:
+        yield
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
 
 
 def _write_gif(frames: _Frames, out: str, rate: float, bar: Progress) -> None:
@@ -336,6 +358,7 @@ def _write_gif(frames: _Frames, out: str, rate: float, bar: Progress) -> None:
     palette = sheet.quantize(colors=255, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
     pal = [im.quantize(palette=palette, dither=Image.Dither.NONE) for im in images]
     tmp = out + ".part.gif"
-    pal[0].save(tmp, format="GIF", save_all=True, append_images=pal[1:], duration=int(round(1000 / rate)),
-                loop=0, optimize=False, disposal=1)
-    os.replace(tmp, out)
+    with _removed_on_error(tmp):
+        pal[0].save(tmp, format="GIF", save_all=True, append_images=pal[1:], duration=int(round(1000 / rate)),
+                    loop=0, optimize=False, disposal=1)
+        os.replace(tmp, out)
