@@ -47,6 +47,10 @@ class CtrlC {
   CtrlC() {  // with the GIL held
     const py::object threading = py::module_::import("threading");
     if (!threading.attr("current_thread")().is(threading.attr("main_thread")())) return;
+    // Only in place of Python's default (KeyboardInterrupt): a program that installed its own
+    // SIGINT handler, or ignores SIGINT, keeps it.
+    const py::object signal = py::module_::import("signal");
+    if (!signal.attr("getsignal")(signal.attr("SIGINT")).is(signal.attr("default_int_handler"))) return;
     struct sigaction sa {};
     sa.sa_handler = on_sigint;
     sigemptyset(&sa.sa_mask);
