@@ -222,12 +222,36 @@ def _heights(value: Any, n: int) -> None:
 
 
 def numbers_part(cfg: dict) -> dict:
-    """A copy of ``cfg`` without the drawing-only keys: what defines the numbers of a result."""
-    out = copy.deepcopy(cfg)
+    """What defines the numbers of a result, in one canonical spelling.
+
+    A copy of ``cfg`` without the drawing-only keys, with every number a float
+    (``rho = 1000`` and ``rho = 1000.0`` are one configuration), ``hydro.C_a``
+    per link and empty ``gait.amp_factor``/``gait.phase_deg`` written out (1 and 0
+    per joint): two spellings of one model hash alike, so a sweep resumes.
+    Entries set to None (the varied values, robodolphin.vary.blank) stay None.
+    """
+    out = _floats(copy.deepcopy(cfg))
     for key in DRAWING_KEYS:
         section, name = key.split(".")
         out.get(section, {}).pop(name, None)
+    links = len(out.get("robot", {}).get("mass") or [])
+    hydro, gait = out.get("hydro", {}), out.get("gait", {})
+    if isinstance(hydro.get("C_a"), float):
+        hydro["C_a"] = [hydro["C_a"]] * links
+    for name, neutral in (("amp_factor", 1.0), ("phase_deg", 0.0)):
+        if gait.get(name) == [] and links > 1:
+            gait[name] = [neutral] * (links - 1)
     return out
+
+
+def _floats(doc: Any) -> Any:
+    if isinstance(doc, dict):
+        return {k: _floats(v) for k, v in doc.items()}
+    if isinstance(doc, (list, tuple)):
+        return [_floats(v) for v in doc]
+    if isinstance(doc, int) and not isinstance(doc, bool):
+        return float(doc)
+    return doc
 
 
 def check_structure(cfg: Any, name: str = "cfg") -> None:
