@@ -62,6 +62,13 @@ if(SKBUILD)
   target_link_libraries(_core PRIVATE robodolphin_core)
   target_compile_options(_core PRIVATE -Wall -Wextra)
   install(TARGETS _core DESTINATION robodolphin)
+  # The revision the package is built from, for provenance (not the working directory's repository).
+  set(RD_REVISION_PY "${CMAKE_CURRENT_BINARY_DIR}/_build_revision.py")
+  add_custom_target(rd_git_revision ALL
+    COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_CURRENT_SOURCE_DIR} -DOUT=${RD_REVISION_PY}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/git_revision.cmake
+    BYPRODUCTS ${RD_REVISION_PY} VERBATIM)
+  install(FILES ${RD_REVISION_PY} DESTINATION robodolphin)
   install(DIRECTORY derive/ DESTINATION robodolphin/derive FILES_MATCHING PATTERN "*.py")
   install(FILES configs/paper.toml DESTINATION robodolphin/configs)
   # What robodolphin.models needs to compile a model library at run time: the

@@ -33,7 +33,7 @@ if [ ! -x "$venv/bin/python" ]; then
 fi
 stamp="$venv/.robodolphin-installed"
 # Reinstall when any source the wheel is built from changed since the last install.
-if [ ! -f "$stamp" ] || [ -n "$(find pyproject.toml CMakeLists.txt cpp bindings derive generated configs -newer "$stamp" -type f 2>/dev/null | head -n 1)" ]; then
+if [ ! -f "$stamp" ] || [ -n "$(find pyproject.toml CMakeLists.txt cmake cpp bindings derive generated configs -newer "$stamp" -type f 2>/dev/null | head -n 1)" ]; then
   echo "setup: pip install .[test,dask] (builds the C++ core)" >&2
   "$venv/bin/python" -m pip install -q --upgrade pip
   "$venv/bin/python" -m pip install -q ".[test,dask]"

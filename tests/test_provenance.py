@@ -30,12 +30,30 @@ def test_each_compiled_model_carries_the_hash_of_its_definition():
         assert h == definition_hash(int(n)), n  # recomputed from derive/, not read back from the core
 
 
-@pytest.mark.skipif(not (REPO / ".git").exists(), reason="needs a git checkout")
-def test_git_revision_is_the_checkouts_with_a_dirty_flag():
-    head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=REPO, capture_output=True, text=True).stdout.strip()
-    dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=REPO,
-                           capture_output=True, text=True).stdout.strip()
-    assert provenance.git_revision() == head + ("-dirty" if dirty else "")
+def test_git_revision_is_the_one_the_package_was_built_from():
+    rev = provenance.git_revision()
+    assert re.fullmatch(r"[0-9a-f]{40}(-dirty)?|unknown", rev), rev
+    if (REPO / ".git").exists():  # built from this checkout: a commit of it
+        assert rev != "unknown"
+        found = subprocess.run(["git", "cat-file", "-e", rev.removesuffix("-dirty") + "^{commit}"], cwd=REPO,
+                               capture_output=True)
+        assert found.returncode == 0, rev
+
+
+def test_git_revision_ignores_the_working_directorys_repository(tmp_path, monkeypatch):
+    """A command run inside the user's own repository must not record that repository's revision."""
+    env = {"GIT_AUTHOR_NAME": "t", "GIT_AUTHOR_EMAIL": "t@t", "GIT_COMMITTER_NAME": "t",
+           "GIT_COMMITTER_EMAIL": "t@t", "PATH": __import__("os").environ["PATH"], "HOME": str(tmp_path)}
+    subprocess.run(["git", "init", "-q"], cwd=tmp_path, check=True, env=env)
+    (tmp_path / "f").write_text("x")
+    subprocess.run(["git", "add", "f"], cwd=tmp_path, check=True, env=env)
+    subprocess.run(["git", "commit", "-qm", "x"], cwd=tmp_path, check=True, env=env)
+    theirs = subprocess.run(["git", "rev-parse", "HEAD"], cwd=tmp_path, capture_output=True, text=True,
+                            env=env).stdout.strip()
+    before = provenance.git_revision()
+    monkeypatch.chdir(tmp_path)
+    assert provenance.git_revision() == before
+    assert not provenance.git_revision().startswith(theirs)
 
 
 def test_record_has_versions_command_and_config():

@@ -7,8 +7,6 @@ that produced it.
 
 from __future__ import annotations
 
-import os
-import subprocess
 import sys
 import time
 from typing import Sequence
@@ -19,30 +17,18 @@ from . import _core
 from ._version import __version__
 
 
-def _git(args: Sequence[str], where: str) -> subprocess.CompletedProcess | None:
-    try:
-        out = subprocess.run(["git", *args], cwd=where, capture_output=True, text=True, timeout=5)
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return out if out.returncode == 0 else None
-
-
 def git_revision() -> str:
-    """The checkout's revision, with ``-dirty`` when tracked files differ from it; ``unknown`` outside git.
+    """The git revision the installed package was built from, with ``-dirty`` when tracked files
+    differed from it; ``unknown`` when it was built outside a git checkout.
 
-    The package's own directory is asked first (an editable or in-tree
-    install), then the working directory.
+    Recorded at build time (cmake/git_revision.cmake), so it names the code that
+    runs, never the repository of whatever directory the command runs in.
     """
-    for where in (os.path.dirname(os.path.abspath(__file__)), os.getcwd()):
-        head = _git(["rev-parse", "HEAD"], where)
-        if head is None:
-            continue
-        rev = head.stdout.strip()
-        status = _git(["status", "--porcelain", "--untracked-files=no"], where)
-        if status is not None and status.stdout.strip():
-            rev += "-dirty"
-        return rev
-    return "unknown"
+    try:
+        from ._build_revision import GIT_REVISION
+    except ImportError:  # a source tree used without building (robodolphin not installed)
+        return "unknown"
+    return GIT_REVISION
 
 
 def build_info() -> dict:
