@@ -51,6 +51,12 @@ def test_verdict_by_the_criterion():
     assert "5 deg" in R.CRITERION and "0.5" in R.CRITERION
 
 
+def test_a_map_with_many_failed_points_is_unresolved():
+    f = {"distance": {"ks1_k_amp": 0.0, "ks1_psi_deg": 0.0, "band_overlap": 1.0}, "map_points": 100}
+    assert R.judge({**f, "failed_points": 10})[1] == "consistent"
+    assert R.judge({**f, "failed_points": 11})[1] == "unresolved"
+
+
 # --------------------------------------------------------------------------
 # the readings
 # --------------------------------------------------------------------------
@@ -116,7 +122,7 @@ def test_small_run_matches_the_project_figures(small_run):
     for f in (model, lag):
         o = f["ks1_optimum"]
         assert o["speed"] >= o["grid_best"]["speed"] and 0 <= o["k_amp"] <= 1 and 0 <= o["psi_deg"] <= 180
-        assert f["verdict"] in ("consistent", "partly", "ruled out")
+        assert f["verdict"] in ("consistent", "partly", "ruled out", "unresolved")
         assert f["distance"]["baseline_speed"] == f["baseline_speed"] - 0.543
     assert model["ks_max"] == pytest.approx(study.ks_max(cfg), rel=1e-12)
     # In this model the limit cycle's optimum is the unmodified gait, and psi = 90 deg swims backward.

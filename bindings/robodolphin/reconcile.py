@@ -126,8 +126,11 @@ TOLERANCE = {"k_amp": 0.1, "psi_deg": 5.0}
 CRITERION = ("consistent: the refined k_s = 1 optimum within 0.1 in k_amp and 5 deg in psi (the default grid's "
              "steps) of the paper's (1, 25 deg), and the negative-speed band at k_amp = 1 overlapping the paper's (35, 103) deg by at "
              "least half of their union (intersection over union >= 0.5); partly: one of the two; ruled out: "
-             "neither. Speeds and torque amplitudes are reported with their distances but do not enter the "
-             "verdict: they move with the unstated coefficients (the report's sensitivity table).")
+             "neither; unresolved: more than a tenth of the map points failed (no limit cycle found), so the "
+             "map's shape is not known. Speeds and torque amplitudes are reported with their distances but do "
+             "not enter the verdict: they move with the unstated coefficients (the report's sensitivity table).")
+# Above this fraction of failed map points a reading's map has holes its optimum and band may hide in.
+MAX_FAILED_FRACTION = 0.1
 
 
 def added_mass_available() -> bool:
@@ -247,6 +250,7 @@ def evaluate_reading(cfg: dict, reading: Reading, size: str = "default", *, jobs
         "fluke_lead_deg": {"before": lead_before, "after": lead_after},
         "grid_steps": {"k_amp": float(k1[1] - k1[0]), "psi_deg": float(psi1[1] - psi1[0])},
         "failed_points": sum(r["status"] in ("failed", "error") for r in rows1 + rowsm),
+        "map_points": len(rows1) + len(rowsm),
     }
     f["distance"] = distances(f)
     f["criteria"], f["verdict"] = judge(f)
@@ -286,6 +290,8 @@ def judge(f: dict) -> tuple[dict, str]:
     optimum = abs(d["ks1_k_amp"]) <= TOLERANCE["k_amp"] and abs(d["ks1_psi_deg"]) <= TOLERANCE["psi_deg"]
     band = d["band_overlap"] >= 0.5
     verdict = "consistent" if optimum and band else "partly" if optimum or band else "ruled out"
+    if f.get("failed_points", 0) > MAX_FAILED_FRACTION * f.get("map_points", math.inf):
+        verdict = "unresolved"
     return {"optimum_near_25_deg": optimum, "band_overlaps_35_103": band}, verdict
 
 
@@ -422,9 +428,12 @@ def markdown(s: dict) -> list[str]:
         f"Criterion: {s['criterion']}",
         "",
     ]
-    for verdict in ("consistent", "partly", "ruled out"):
-        names = [f["name"] for f in rows if f["verdict"] == verdict]
-        lines.append(f"- **{verdict}**: {', '.join(names) if names else 'none'}")
+    for verdict in ("consistent", "partly", "ruled out", "unresolved"):
+        names = [f"{f['name']}" + (f" ({f['failed_points']} of {f['map_points']} map points failed)"
+                                   if verdict == "unresolved" else "")
+                 for f in rows if f["verdict"] == verdict]
+        if names or verdict != "unresolved":
+            lines.append(f"- **{verdict}**: {', '.join(names) if names else 'none'}")
     lines += ["", *findings(rows), "", "The paper's own optimum gait, (k_amp, psi) = (1, 25°), in each reading "
               "(speeds as above, torques on the steady cycle):", "", *paper_optimum_table(rows)]
     if s["skipped"]:
