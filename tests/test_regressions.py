@@ -14,6 +14,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import robodolphin as rd
@@ -270,3 +271,21 @@ def test_a_speed_sweep_reports_its_speed_in_m_per_s(tmp_path):
     s = run_json([*SWEEP, "--k-amp", "1", "--psi-deg", "0", "--out", out, "--json"])
     best = json.loads((out / "summary.json").read_text())["best"]
     assert best["unit"] == "m/s" and best["value"] == best["speed"] == best["steady_speed"] == s["best"]["speed"]
+
+
+def test_the_fit_is_cached_by_what_it_reads():
+    """simulate() of one configuration used to refit the gait every call (twice the cost of a
+    60-period run); the cached fit is the same fit, and any key the fit reads gives a new one."""
+    from robodolphin import config
+
+    cfg = rd.load_config()
+    a, b = config.fitted_gait(cfg), config.fitted_gait(cfg)
+    assert a is not b and np.array_equal(a.coeffs, b.coeffs)
+    b.samples.theta[:] = 0.0  # a caller's samples are its own
+    assert config.fitted_gait(cfg).fit_residual() == pytest.approx(a.fit_residual())
+    fresh = config.fit_gait(cfg["robot"]["length"], config.WaveParams.from_dict(cfg["wave"]),
+                            samples=cfg["gait"]["samples"], harmonics=cfg["gait"]["harmonics"])
+    assert np.array_equal(fresh.coeffs, a.coeffs)
+    for key in ("wave.f=2.0", "wave.L=2.5", "gait.harmonics=5", "gait.samples=80"):
+        other = config.fitted_gait(rd.load_config(overrides=[key]))
+        assert other.coeffs.shape != a.coeffs.shape or not np.array_equal(other.coeffs, a.coeffs), key

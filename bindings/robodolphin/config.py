@@ -14,6 +14,7 @@ loaded from the cache by :mod:`robodolphin.models` first) and the fitted gait
 from __future__ import annotations
 
 import copy
+import functools
 import json
 import math
 import numbers
@@ -380,6 +381,15 @@ def fitted_gait(cfg: dict) -> FourierGait:
         wave = WaveParams.from_dict(cfg["wave"])
     except ValueError as e:
         raise ConfigError(str(e)) from None
+    fit = _fit(tuple(float(x) for x in lengths), wave, samples, harmonics)
+    # A fresh object per call: the coefficients are read-only and shared, the samples are the caller's.
+    return FourierGait(fit.omega, fit.coeffs, copy.deepcopy(fit.samples))
+
+
+@functools.lru_cache(maxsize=64)
+def _fit(lengths: tuple, wave: WaveParams, samples: int, harmonics: int) -> FourierGait:
+    # The fit costs about twice a 60-period run (root finding along the wave at every sample), and
+    # every simulate() of a configuration needs it; the key is everything the fit reads.
     return fit_gait(lengths, wave, samples=samples, harmonics=harmonics)
 
 
