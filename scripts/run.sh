@@ -44,6 +44,10 @@ case "$job" in
   setup) ;;
   report) "$venv/bin/robodolphin" report --out "${OUT:-results}" "$@" ;;
   test) "$venv/bin/python" -m pytest "$@" ;;
-  bench) "$venv/bin/python" benchmarks/run.py "$@" ;;
+  bench)
+    # MuJoCo is the benchmarks' peer (section h), not a dependency of the package.
+    "$venv/bin/python" -c "import mujoco" >/dev/null 2>&1 || "$venv/bin/python" -m pip install -q "mujoco>=3" \
+      || echo "setup: MuJoCo could not be installed; section h will quote its figure instead" >&2
+    "$venv/bin/python" benchmarks/run.py "$@" ;;
   *) echo "usage: bash scripts/run.sh {report|test|bench|setup} [ARGS]" >&2; exit 2 ;;
 esac
