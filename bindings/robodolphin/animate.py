@@ -33,6 +33,8 @@ from .figures.robot import robot_outline
 from .progress import Progress
 
 FORMATS = ("mp4", "gif")
+_HEAD_TRACK = "0.15"   # the head O_1
+_FLUKE_TRACK = "0.45"  # H_N, where the fluke force acts
 MAX_FRAMES = 20_000
 
 
@@ -209,8 +211,10 @@ class _Frames:
             self.width = 1.8 * g.body_length
             self.height = self.width * ((1 - bottom - top) * fh) / ((1 - left - right) * fw)
             self.body = robot_outline(ax, clip.chain[0], g)
-            self.track, = ax.plot([], [], color=style.TRACK["head"], lw=1.2, label="head track", zorder=6)
-            self.ftrack, = ax.plot([], [], color=style.TRACK["fluke"], lw=0.8, alpha=0.6, label="fluke track",
+            # Greys: the figures' track colours are the regimes' lift and plate colours, and here the
+            # tracks share the frame with the regime-coloured force arrow.
+            self.track, = ax.plot([], [], color=_HEAD_TRACK, lw=1.2, label="head track", zorder=6)
+            self.ftrack, = ax.plot([], [], color=_FLUKE_TRACK, lw=0.9, ls="--", label="fluke track",
                                    zorder=2)
             fmax = float(np.max(np.linalg.norm(clip.force, axis=1))) if len(clip) else 0.0
             self.scale = 0.3 * g.body_length / fmax if fmax > 0 else 0.0
@@ -218,7 +222,8 @@ class _Frames:
             ax.add_patch(self.arrow)
             handles = [Patch(color=c, label=f"fluke force: {name}") for name, c in style.REGIME.values()]
             # The legend never changes: drawn once, then pasted as pixels (a third of a frame's time otherwise).
-            key = _legend_pixels([Line2D([], [], color=style.TRACK["head"], lw=1.2, label="head track"),
+            key = _legend_pixels([Line2D([], [], color=_HEAD_TRACK, lw=1.2, label="head track"),
+                                  Line2D([], [], color=_FLUKE_TRACK, lw=0.9, ls="--", label="fluke track"),
                                   *handles], self.fig.dpi)
             pad = 4 * self.fig.dpi / 100
             self.fig.figimage(key, xo=int(left * w + pad), yo=int(bottom * h + pad), origin="upper", zorder=20)
