@@ -137,3 +137,42 @@ def run_and_kill(args, out: Path, stderr_path: Path, timeout=120, min_points=1, 
         f"the sweep was not killed midway (exit {proc.returncode}); stderr:\n{stderr_path.read_text()}"
     )
     return stored_points(out)
+
+
+def energy_balance_residual(res, jump, reach: int = 2) -> tuple[float, int]:
+    """The worst relative residual of KE(t_k+2) - KE(t_k) = integral of (joint power + load power)
+    (Simpson over two samples, relative to the integral of the absolute powers), and how many windows
+    were tested. A window starting at k is skipped where any of jump[k : k + reach] is set (a load
+    may jump there, which Simpson's rule cannot integrate)."""
+    import numpy as np
+
+    t, ke = res.t, res.kinetic_energy
+    pw = res.power + res.load_power
+    apw = np.abs(res.power) + np.abs(res.load_power)
+    worst, tested = 0.0, 0
+    for k in range(0, len(t) - 2, 2):
+        if any(jump[k : k + reach]):
+            continue
+        h = t[k + 2] - t[k]
+        integral = h / 6 * (pw[k] + 4 * pw[k + 1] + pw[k + 2])
+        scale = h / 6 * (apw[k] + 4 * apw[k + 1] + apw[k + 2])
+        worst = max(worst, abs(ke[k + 2] - ke[k] - integral) / scale)
+        tested += 1
+    return worst, tested
+
+
+def discontinuity_mask(res):
+    """True between samples k and k+1 when the fluke force may jump there:
+    a change of branch or a sign flip of v_perp on the plate (alpha wraps at +-pi)."""
+    import numpy as np
+
+    return (res.branch[1:] != res.branch[:-1]) | (np.abs(np.diff(res.alpha)) > math.pi)
+
+
+def have_dask() -> bool:
+    """Whether dask.distributed is importable (the Dask backend's tests are skipped otherwise)."""
+    try:
+        import dask.distributed  # noqa: F401  (probe only)
+    except ImportError:
+        return False
+    return True

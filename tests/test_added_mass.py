@@ -14,6 +14,7 @@ import pytest
 
 import robodolphin as rd
 from robodolphin import _core
+from helpers import energy_balance_residual
 
 DATA = Path(__file__).resolve().parent / "data"
 VACUUM = ["hydro.head_drag=false", "hydro.tail_drag=false", "hydro.fluke_force=false", "hydro.buoyancy=false"]
@@ -80,18 +81,8 @@ def test_energy_balance_with_the_fluid_kinetic_energy(integrator):
         fluid.append(tf / (body + tf))
         assert ke[k] == pytest.approx(body + tf, rel=1e-12)
     assert max(fluid) > 0.2  # the fluid's share is large: a real test of the added terms
-    pw = res.power + res.load_power
-    apw = np.abs(res.power) + np.abs(res.load_power)
     jump = np.r_[res.branch[1:] != res.branch[:-1], False] | np.r_[False, res.branch[1:] != res.branch[:-1]]
-    worst, tested = 0.0, 0
-    for k in range(0, len(t) - 2, 2):
-        if jump[k] or jump[k + 1] or jump[k + 2]:
-            continue
-        h = t[k + 2] - t[k]
-        integral = h / 6 * (pw[k] + 4 * pw[k + 1] + pw[k + 2])
-        scale = h / 6 * (apw[k] + 4 * apw[k + 1] + apw[k + 2])
-        worst = max(worst, abs(ke[k + 2] - ke[k] - integral) / scale)
-        tested += 1
+    worst, tested = energy_balance_residual(res, jump, reach=3)
     assert tested > 0.9 * (len(t) // 2)
     assert worst < 1e-6, f"energy balance residual {worst:.2e}"
 

@@ -8,21 +8,14 @@ import json
 import pytest
 
 from robodolphin import sweep as sw
-from helpers import GRID_TOTAL, SWEEP_CMD, assert_rows_equal, assert_same_except_wall_time, run_and_kill, run_ok, stored_points
+from helpers import (GRID_TOTAL, SWEEP_CMD, assert_rows_equal, assert_same_except_wall_time, have_dask, run_and_kill,
+                     run_ok, stored_points)
 
 
 # --------------------------------------------------------------------------
 # 7. the Dask backend
 # --------------------------------------------------------------------------
-def _have_dask() -> bool:
-    try:
-        import dask.distributed  # noqa: F401  (probe only)
-    except ImportError:
-        return False
-    return True
-
-
-@pytest.mark.skipif(not _have_dask(), reason="dask[distributed] is not installed")
+@pytest.mark.skipif(not have_dask(), reason="dask[distributed] is not installed")
 def test_dask_backend_equals_threads_and_resumes_after_kill(tmp_path, reference_sweep):
     ref_dir, _ = reference_sweep
     out = tmp_path / "dask"

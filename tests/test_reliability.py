@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 import robodolphin as rd
-from helpers import EXE, FAST, run_cli, stored_points
+from helpers import EXE, FAST, have_dask, run_cli, stored_points
 
 SWEEP = ["sweep", *FAST, "--no-progress"]
 
@@ -185,15 +185,7 @@ def test_debug_shows_the_traceback(tmp_path):
 # --------------------------------------------------------------------------
 # Dask: an unreachable scheduler
 # --------------------------------------------------------------------------
-def _have_dask() -> bool:
-    try:
-        import dask.distributed  # noqa: F401  (probe only)
-    except ImportError:
-        return False
-    return True
-
-
-@pytest.mark.skipif(not _have_dask(), reason="dask[distributed] is not installed")
+@pytest.mark.skipif(not have_dask(), reason="dask[distributed] is not installed")
 def test_an_unreachable_scheduler_is_one_line_after_a_short_timeout(tmp_path):
     t0 = time.monotonic()
     p = run_cli([*SWEEP, "--k-amp", "1", "--psi-deg", "0:30:2", "--backend", "dask",
@@ -210,6 +202,21 @@ def _start(args, tmp_path, name):
     return subprocess.Popen([EXE, *map(str, args)], stdout=subprocess.DEVNULL, stderr=err, start_new_session=True), err
 
 
+def _interrupt(proc):
+    """Ctrl-C to the process group: its exit code and how long it took to exit."""
+    t0 = time.monotonic()
+    os.killpg(proc.pid, signal.SIGINT)
+    rc = proc.wait(timeout=30)
+    return rc, time.monotonic() - t0
+
+
+def _end(proc, err):
+    """However the test went: no process left behind, its stderr file closed."""
+    if proc.poll() is None:
+        os.killpg(proc.pid, signal.SIGKILL)
+    err.close()
+
+
 def _wait_points(out, n, proc, timeout=120):
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline and proc.poll() is None:
@@ -221,7 +228,7 @@ def _wait_points(out, n, proc, timeout=120):
 
 @pytest.mark.parametrize("backend", ["threads", "dask"])
 def test_ctrl_c_during_a_sweep_keeps_the_finished_points(tmp_path, backend):
-    if backend == "dask" and not _have_dask():
+    if backend == "dask" and not have_dask():
         pytest.skip("dask[distributed] is not installed")
     out = tmp_path / "sw"
     args = [*SWEEP, "--k-amp", "0.5:1:3", "--psi-deg", "0:60:7", "--jobs", "2", "--backend", backend,
@@ -229,14 +236,9 @@ def test_ctrl_c_during_a_sweep_keeps_the_finished_points(tmp_path, backend):
     proc, err = _start(args, tmp_path, "sweep")
     try:
         assert _wait_points(out, 2, proc), "the sweep stored nothing"
-        t0 = time.monotonic()
-        os.killpg(proc.pid, signal.SIGINT)
-        rc = proc.wait(timeout=30)
-        waited = time.monotonic() - t0
+        rc, waited = _interrupt(proc)
     finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-        err.close()
+        _end(proc, err)
     stderr = (tmp_path / "sweep.err").read_text()
     assert rc == 130, stderr
     assert "Traceback" not in stderr, stderr
@@ -260,9 +262,7 @@ def test_two_sweeps_into_one_directory(tmp_path):
         assert_one_line_error(second, 2, "another sweep", f"pid {first.pid}", str(out))
         assert first.wait(timeout=300) == 0
     finally:
-        if first.poll() is None:
-            os.killpg(first.pid, signal.SIGKILL)
-        err.close()
+        _end(first, err)
     points = stored_points(out)
     assert len(points) == 15
     again = run_cli(args)
@@ -280,14 +280,9 @@ def test_ctrl_c_during_a_long_simulate_exits_within_a_second(tmp_path):
     try:
         time.sleep(4.0)  # past the start-up, inside the integration
         assert proc.poll() is None, (tmp_path / "sim.err").read_text()
-        t0 = time.monotonic()
-        os.killpg(proc.pid, signal.SIGINT)
-        rc = proc.wait(timeout=30)
-        waited = time.monotonic() - t0
+        rc, waited = _interrupt(proc)
     finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-        err.close()
+        _end(proc, err)
     stderr = (tmp_path / "sim.err").read_text()
     assert rc == 130 and waited < 1.0, (rc, waited, stderr)
     assert "Traceback" not in stderr and "nothing was written" in stderr

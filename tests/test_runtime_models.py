@@ -31,7 +31,7 @@ import pytest
 import robodolphin as rd
 from robodolphin import _core, models, robots
 
-from helpers import EXE, assert_rows_equal
+from helpers import EXE, assert_rows_equal, discontinuity_mask, energy_balance_residual, have_dask
 from test_derivation import SympyEval, assert_rel, model_of, random_loads, random_params, random_state
 
 VACUUM = ["hydro.head_drag=false", "hydro.tail_drag=false", "hydro.fluke_force=false", "hydro.buoyancy=false"]
@@ -191,19 +191,8 @@ def test_six_links_energy_balance(built):
     cfg = like_paper(6)
     robot = rd.config_robot(cfg)
     res = rd.simulate(cfg, robot=robot, periods=3, samples_per_period=2000, rtol=1e-11, atol=1e-13)
-    t, ke = res.t, res.kinetic_energy
-    pw = res.power + res.load_power
-    apw = np.abs(res.power) + np.abs(res.load_power)
-    jump = (res.branch[1:] != res.branch[:-1]) | (np.abs(np.diff(res.alpha)) > math.pi)
-    worst, tested = 0.0, 0
-    for k in range(0, len(t) - 2, 2):
-        if jump[k] or jump[k + 1]:
-            continue
-        h = t[k + 2] - t[k]
-        integral = h / 6 * (pw[k] + 4 * pw[k + 1] + pw[k + 2])
-        scale = h / 6 * (apw[k] + 4 * apw[k + 1] + apw[k + 2])
-        worst = max(worst, abs(ke[k + 2] - ke[k] - integral) / scale)
-        tested += 1
+    t = res.t
+    worst, tested = energy_balance_residual(res, discontinuity_mask(res))
     assert tested > 0.95 * (len(t) // 2)
     assert worst < 1e-6, f"energy balance residual {worst:.2e}"
     assert res.drag_power.min() < -1e-3
@@ -404,15 +393,7 @@ def test_models_clean_empties_the_cache(raced_cache):
 # --------------------------------------------------------------------------
 # 5. Dask workers without the model build it in their own cache
 # --------------------------------------------------------------------------
-def _have_dask() -> bool:
-    try:
-        import dask.distributed  # noqa: F401  (probe only)
-    except ImportError:
-        return False
-    return True
-
-
-@pytest.mark.skipif(not _have_dask(), reason="dask[distributed] is not installed")
+@pytest.mark.skipif(not have_dask(), reason="dask[distributed] is not installed")
 def test_dask_workers_build_the_model_in_their_own_cache(built, tmp_path, monkeypatch):
     from robodolphin import sweep as sw
 

@@ -19,6 +19,7 @@ import pytest
 
 import robodolphin as rd
 from robodolphin import _core
+from helpers import discontinuity_mask, energy_balance_residual
 
 VACUUM = [
     "hydro.head_drag=false",
@@ -119,14 +120,6 @@ def momenta(robot, q, u):
     scale_P = (m * speed).sum()
     scale_H = (m * speed * np.linalg.norm(d, axis=1)).sum() + (inertia * np.abs(u[2:])).sum()
     return P, H, rc, scale_P, scale_H
-
-
-def discontinuity_mask(res):
-    """True between samples k and k+1 when the fluke force may jump there:
-    a change of branch or a sign flip of v_perp on the plate (alpha wraps at +-pi)."""
-    br = res.branch
-    a = res.alpha
-    return (br[1:] != br[:-1]) | (np.abs(np.diff(a)) > math.pi)
 
 
 # ----- docs/model.md §5 load formulas, written out independently ---------------------
@@ -275,8 +268,6 @@ def test_energy_balance(cfg, robot, fitted, steady_fitted, case, integrator):
         res = rd.simulate(cfg, robot=robot, gait=gait, periods=3, samples_per_period=spp,
                           rtol=1e-11, atol=1e-13, integrator=integrator)
     t, ke = res.t, res.kinetic_energy
-    pw = res.power + res.load_power
-    apw = np.abs(res.power) + np.abs(res.load_power)
     jump = discontinuity_mask(res)
     # kinetic energy recomputed from the kinematics: 1/2 sum m |v_G|^2 + I phi'^2
     m, inertia = np.asarray(robot.robot.mass), np.asarray(robot.robot.inertia)
@@ -285,15 +276,7 @@ def test_energy_balance(cfg, robot, fitted, steady_fitted, case, integrator):
         vel = robot.model.velocities(res.q[k], res.u[k], robot.p)[gi]
         ke_hand = 0.5 * (m * (vel**2).sum(1)).sum() + 0.5 * (inertia * res.u[k, 2:] ** 2).sum()
         assert ke[k] == pytest.approx(ke_hand, rel=1e-12)
-    worst, tested = 0.0, 0
-    for k in range(0, len(t) - 2, 2):
-        if jump[k] or jump[k + 1]:
-            continue
-        h = t[k + 2] - t[k]
-        integral = h / 6 * (pw[k] + 4 * pw[k + 1] + pw[k + 2])
-        scale = h / 6 * (apw[k] + 4 * apw[k + 1] + apw[k + 2])
-        worst = max(worst, abs(ke[k + 2] - ke[k] - integral) / scale)
-        tested += 1
+    worst, tested = energy_balance_residual(res, jump)
     assert tested > 0.95 * (len(t) // 2)
     assert worst < 1e-6, f"energy balance residual {worst:.2e}"
     # drag dissipates at every sample
