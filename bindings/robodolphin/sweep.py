@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import hashlib
 import json
 import os
 from typing import Sequence
@@ -31,7 +32,7 @@ from .gridded import to_dataset, write_netcdf
 from .optimize import optimize  # noqa: F401
 from ._version import __version__
 from .progress import Progress
-from .store import DB_NAME, SweepStore, digest, read_csv_rows  # noqa: F401  (read_csv_rows: re-exported)
+from .store import DB_NAME, SweepStore, canonical, digest, read_csv_rows  # noqa: F401  (read_csv_rows: re-exported)
 
 from .vary import FLUKE_KEYS, MAX_AXIS, MAX_POINTS, Axis  # noqa: F401  (the grid's vocabulary, re-exported)
 
@@ -80,12 +81,28 @@ def point_hashes(base_hash: str, keys: Sequence[str], chunks, settings: SweepSet
     of its warm-start chain before it (each steady solve starts from the
     previous one's cycle, so they are part of what defines it).
     """
+    # The hashed text is canonical({"base", "chain", "code", "point"}) (keys in that sorted order),
+    # built from a running hash per chain: a chain's points are consecutive, so each point's text
+    # extends the previous one's chain, and the cost stays linear in the chunk's length.
+    head = hashlib.sha256(('{"base":' + canonical(base_hash) + ',"chain":[').encode())
+    code_part = '],"code":' + canonical(code) + ',"point":'
     out = []
     for first, chunk in chunks:
         ids = chain_ids(chunk, first, keys) if not settings.from_rest else [-1] * len(chunk)
-        for j, p in enumerate(chunk):
-            before = [list(q) for q, cid in zip(chunk[:j], ids[:j]) if cid >= 0 and cid == ids[j]]
-            out.append(digest({"base": base_hash, "point": list(p), "chain": before, "code": code}))
+        chain, chain_id, sep = head, None, ""
+        for p, cid in zip(chunk, ids):
+            text = canonical(list(p))
+            if cid < 0:
+                h = head.copy()
+            else:
+                if cid != chain_id:
+                    chain, chain_id, sep = head.copy(), cid, ""
+                h = chain.copy()
+            h.update((code_part + text + "}").encode())
+            out.append(h.hexdigest())
+            if cid >= 0:
+                chain.update((sep + text).encode())
+                sep = ","
     return out
 
 
