@@ -218,14 +218,18 @@ def objective_value(row: dict, objective: str) -> float:
     raise ValueError(f"objective must be one of {', '.join(OBJECTIVES)}, got {objective!r}")
 
 
+def reported_value(row: dict, objective: str) -> float:
+    """The objective in its own sense and unit (the cost of transport as a cost, not negated); NaN
+    where it is undefined."""
+    v = objective_value(row, objective)
+    if not math.isfinite(v):
+        return math.nan
+    return -v if objective == "cost-of-transport" else v
+
+
 # Large enough for the groups of a big --vary grid: check_points builds every group once before
 # the sweep, and the sweep then finds them here (a robot and a gait are a few kB).
 _CACHE = 4096
-
-
-@functools.lru_cache(maxsize=_CACHE)
-def _fit(fit_json: str):
-    return _config.fitted_gait(json.loads(fit_json))
 
 
 @functools.lru_cache(maxsize=_CACHE)
@@ -233,13 +237,7 @@ def _built(cfg_json: str):
     """The robot and C++ base gait of a configuration (built once per process)."""
     cfg = json.loads(cfg_json)
     _config.validate(cfg)
-    # The fit depends on the lengths, the wave and the fit settings only.
-    fit_part = {"robot": {"length": cfg["robot"]["length"]}, "wave": cfg["wave"],
-                "gait": {k: cfg["gait"][k] for k in ("samples", "harmonics")}}
-    fit = _fit(json.dumps(fit_part, sort_keys=True))
-    amps, phases = _config.joint_modification(cfg)
-    base = fit if all(a == 1.0 for a in amps) and all(p == 0.0 for p in phases) else fit.with_joints(amps, phases)
-    return _config.robot(cfg), _config.core_gait(base)
+    return _config.robot(cfg), _config.core_gait(_config.base_gait(cfg))
 
 
 def built(cfg: dict):

@@ -28,7 +28,7 @@ import numpy as np
 from . import config as _config
 from . import sweep as _sweep
 from . import vary
-from .evaluate import SweepSettings, columns, objective_value
+from .evaluate import SweepSettings, columns, objective_value, reported_value
 from .store import DirectoryLock
 from .writers import cell, write_csv
 
@@ -158,7 +158,7 @@ def _optimize(cfg, axes, objective, max_torque, generations, population, seed, j
     ok = [(p, r) for p, r in zip(seeds, seed_rows) if feasible(r, objective, max_torque)]
     best_p, best_r = min(ok, key=lambda pr: score(pr[1])) if ok else (None, None)
     seed_best = None if best_p is None else {"point": dict(zip(keys, best_p)),
-                                             "value": _reported(best_r, objective)}
+                                             "value": reported_value(best_r, objective)}
     start = np.array(best_p if best_p is not None else (lo + hi) / 2, dtype=float)
     mean = np.where(free, (start - lo) / span, 0.0)  # a fixed key stays at its one value, lo
     d = int(free.sum())
@@ -179,7 +179,7 @@ def _optimize(cfg, axes, objective, max_torque, generations, population, seed, j
                 if feasible(r, objective, max_torque) and (best_r is None or score(r) < score(best_r)):
                     best_p, best_r = p, r
             step = {"generation": gen + 1, "evaluations": len(evaluated),
-                    "best_value": None if best_r is None else _reported(best_r, objective),
+                    "best_value": None if best_r is None else reported_value(best_r, objective),
                     "best_point": None if best_p is None else dict(zip(keys, best_p))}
             path.append(step)
             if on_generation is not None:
@@ -199,16 +199,10 @@ def _optimize(cfg, axes, objective, max_torque, generations, population, seed, j
         "max_torque": max_torque,
         "point": dict(zip(keys, best_p)),
         "row": best_r,
-        "value": _reported(best_r, objective),
+        "value": reported_value(best_r, objective),
         "seed_best": seed_best,
         "evaluations": len(evaluated),
         "feasible_evaluations": sum(feasible(r, objective, max_torque) for r in evaluated.values()),
         "path": path,
         "settings": settings.as_dict(),
     }
-
-
-def _reported(row: dict, objective: str) -> float:
-    """The objective in its own sense (the cost of transport as a cost, not negated)."""
-    v = objective_value(row, objective)
-    return -v if objective == "cost-of-transport" else v

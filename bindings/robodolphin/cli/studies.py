@@ -18,6 +18,7 @@ from .. import links_study
 from .. import report
 from .. import study
 from .. import sweep as _sweep
+from ..evaluate import reported_value
 from .. import vary
 from ..provenance import provenance
 from ..writers import cell, write_csv, write_json
@@ -75,7 +76,7 @@ _OBJECTIVE_UNIT = {"steady": "m/s", "from-rest": "m/s", "cost-of-transport": "(d
 def _save_grid(rows, grid_axes, cfg, objective, path, formats=()) -> str | None:
     """A 2-D grid of any keys as a map of the objective's own variable, a 1-D grid as line plots."""
     var = _OBJECTIVE_VAR[objective]
-    values = [_reported(r, objective) for r in rows]
+    values = [reported_value(r, objective) for r in rows]
     if not any(math.isfinite(v) for v in values):
         print(f"notice: no point has a finite {var}; {os.path.basename(path)} not drawn", file=sys.stderr)
         return None
@@ -86,14 +87,6 @@ def _save_grid(rows, grid_axes, cfg, objective, path, formats=()) -> str | None:
                    np.asarray(values, dtype=float).reshape(ds["steady_speed"].shape), {"units": "m s-1 W-1"})
     fig = figures.grid_map(ds, var) if len(grid_axes) == 2 else figures.grid_lines(ds)
     return figures.save(fig, path, formats)
-
-
-def _reported(row, objective) -> float:
-    """The objective in its own sense and unit (a cost as a cost); NaN where it is undefined."""
-    v = _sweep.objective_value(row, objective)
-    if not math.isfinite(v):
-        return math.nan
-    return -v if objective == "cost-of-transport" else v
 
 
 def _best(rows, objective):
@@ -122,7 +115,7 @@ def cmd_sweep(args, argv) -> int:
         "keys": keys,
         "best": None if best is None else {
             **_point(best, grid_axes), "k_amp": best["k_amp"], "psi_deg": best["psi_deg"],
-            "value": _reported(best, args.objective), "unit": _OBJECTIVE_UNIT[args.objective],
+            "value": reported_value(best, args.objective), "unit": _OBJECTIVE_UNIT[args.objective],
             "speed": best["mean_speed_from_rest" if args.objective == "from-rest" else "steady_speed"],
             "cost_of_transport": best["cost_of_transport"], "mean_power_w": best["mean_power_w"],
             "steady_speed": best["steady_speed"], "mean_speed_from_rest": best["mean_speed_from_rest"],
