@@ -15,11 +15,12 @@ gait, which is what makes them cheap to sweep together.
 from __future__ import annotations
 
 import copy
+import functools
 import itertools
 import math
 import re
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Sequence
 
 import numpy as np
 
@@ -46,8 +47,11 @@ UNITS = {
 }
 
 
+@functools.lru_cache(maxsize=256)
 def parse_key(key: str) -> tuple[str, str, int | None]:
     """(section, name, index or None); ConfigError for a malformed or unknown key."""
+    # Cached: every configuration a sweep or an optimization builds sets its keys through here, and
+    # the check reads a copy of the default configuration.
     m = _KEY.match(key.strip())
     if not m:
         raise _config.ConfigError(f"--vary key {key!r} must be section.name or section.name[i], "
@@ -68,17 +72,6 @@ def _list_for(cfg: dict, section: str, name: str) -> list:
         value = [JOINT_LISTS[f"{section}.{name}"]] * joints
         cfg[section][name] = value
     return value
-
-
-def get_value(cfg: dict, key: str) -> float:
-    section, name, index = parse_key(key)
-    if index is None:
-        return cfg[section][name]
-    lst = _list_for(copy.deepcopy(cfg), section, name)
-    if index >= len(lst):
-        raise _config.ConfigError(f"--vary {key}: index {index} is out of range ({section}.{name} has "
-                                  f"{len(lst)} entries, indices 0..{len(lst) - 1})")
-    return lst[index]
 
 
 def set_value(cfg: dict, key: str, value: float) -> None:
@@ -111,10 +104,6 @@ class Axis:
 
     key: str
     values: tuple[float, ...]
-
-    @property
-    def is_fluke(self) -> bool:
-        return self.key in FLUKE_KEYS
 
 
 def parse_values(text: str, name: str) -> np.ndarray:
@@ -211,11 +200,3 @@ def fluke_of(cfg: dict, keys: Sequence[str], point: Sequence[float]) -> tuple[fl
 def group_of(keys: Sequence[str], point: Sequence[float]) -> tuple[float, ...]:
     """The point's values of the non-fluke keys: points with equal groups share robot and gait."""
     return tuple(v for k, v in zip(keys, point) if k not in FLUKE_KEYS)
-
-
-def column_name(key: str) -> str:
-    return key
-
-
-def describe(value: Any) -> str:
-    return f"{value:g}" if isinstance(value, float) else repr(value)
