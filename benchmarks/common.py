@@ -56,13 +56,13 @@ def rel(a, b):
     return (np.abs(a - b) / np.maximum(np.abs(b), 1e-300)).tolist()
 
 
-def fmt_s(s: float) -> str:
+def fmt_s(s: float, ms_digits: int = 1) -> str:
     if s is None or not math.isfinite(s):
         return "n/a"
     if s < 1e-3:
         return f"{s * 1e6:.1f} us"
     if s < 1.0:
-        return f"{s * 1e3:.1f} ms"
+        return f"{s * 1e3:.{ms_digits}f} ms"
     return f"{s:.2f} s"
 
 

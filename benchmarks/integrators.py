@@ -36,9 +36,7 @@ from __future__ import annotations
 import argparse
 import datetime as _dt
 import json
-import math
 import os
-import statistics
 import sys
 import time
 from pathlib import Path
@@ -50,49 +48,16 @@ BENCH = ROOT / "benchmarks"
 if str(BENCH) not in sys.path:
     sys.path.insert(0, str(BENCH))
 
-import robodolphin as rd  # noqa: E402
-from robodolphin import _core  # noqa: E402
+import common  # noqa: E402
+from common import ATOL, RTOL, Setup, _core, log, median  # noqa: E402
+from sections.h_mujoco import MJCF  # noqa: E402  (the same chain as section h)
 
-RTOL, ATOL = 1e-8, 1e-10
 THREADS = 2
 QUOTED_BEFORE = {  # benchmarks/results/2026-12-14.md and the issue (CVODE default, before the RHS changes)
     "rhs_ns": 265.0, "run60_ms": 34.4, "map_both_s": 100.0, "map_steady_chained_s": 9.19,
     "steady_point_ms": 2.4, "numpy_ratio": 126.0, "mujoco_ratio": 2.0,
 }
 
-# The chain of benchmarks/run.py section h, kept identical: four boxes with the
-# Table 1 masses, free head (x, z slides + pitch hinge), three position servos
-# following the fitted gait, MuJoCo's inertia-based fluid model, 1 ms Euler.
-MJCF = """
-<mujoco model="robodolphin-4link-planar">
-  <option timestep="0.001" integrator="Euler" density="1000" viscosity="0.0009" gravity="0 0 0"/>
-  <worldbody>
-    <body name="head" pos="0 0 0">
-      <joint name="x" type="slide" axis="1 0 0"/>
-      <joint name="z" type="slide" axis="0 0 1"/>
-      <joint name="pitch" type="hinge" axis="0 1 0"/>
-      <geom type="box" size="0.18 0.09 0.09" mass="7.23"/>
-      <body name="l2" pos="-0.18 0 0">
-        <joint name="j1" type="hinge" axis="0 1 0"/>
-        <geom type="box" size="0.05 0.02 0.04" pos="-0.05 0 0" mass="0.0845"/>
-        <body name="l3" pos="-0.10 0 0">
-          <joint name="j2" type="hinge" axis="0 1 0"/>
-          <geom type="box" size="0.05 0.02 0.04" pos="-0.05 0 0" mass="0.0845"/>
-          <body name="fluke" pos="-0.10 0 0">
-            <joint name="j3" type="hinge" axis="0 1 0"/>
-            <geom type="box" size="0.06 0.12 0.005" pos="-0.03 0 0" mass="0.4845"/>
-          </body>
-        </body>
-      </body>
-    </body>
-  </worldbody>
-  <actuator>
-    <position joint="j1" kp="50"/>
-    <position joint="j2" kp="20"/>
-    <position joint="j3" kp="20"/>
-  </actuator>
-</mujoco>
-"""
 MUJOCO_DIFFERENCES = (
     "not the same model: MuJoCo steps a comparable chain (box geoms with the Table 1 masses, no "
     "Kane equations), its loads come from MuJoCo's inertia-based fluid model (quasi-steady "
@@ -103,23 +68,8 @@ MUJOCO_DIFFERENCES = (
 )
 
 
-def log(msg: str) -> None:
-    sys.stderr.write(msg + "\n")
-    sys.stderr.flush()
-
-
-def median(xs):
-    return float(statistics.median(xs))
-
-
 def fmt_s(s):
-    if s is None or not math.isfinite(s):
-        return "n/a"
-    if s < 1e-3:
-        return f"{s * 1e6:.1f} us"
-    if s < 1.0:
-        return f"{s * 1e3:.2f} ms"
-    return f"{s:.2f} s"
+    return common.fmt_s(s, ms_digits=2)
 
 
 def walls(fn, reps):
@@ -131,16 +81,6 @@ def walls(fn, reps):
         res = fn()
         out.append(time.perf_counter() - t0)
     return out, res
-
-
-class Setup:
-    def __init__(self):
-        self.cfg = rd.load_config()
-        self.robot = rd.config.robot(self.cfg)
-        self.gait_py = rd.config.gait(self.cfg)
-        self.gait = rd.config.core_gait(self.gait_py)
-        self.base = rd.config.core_gait(rd.config.base_gait(self.cfg))
-        self.period = self.gait_py.period
 
 
 def sim60(S, integrator, rtol=RTOL, atol=ATOL, periods=60.0, recorded=False, **kw):
