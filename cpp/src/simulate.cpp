@@ -206,6 +206,11 @@ struct System {
   // held at a constant so they cannot fire); while sliding, the two branches'
   // rates (sliding ends when either stops pushing into the surface).
   static constexpr int kRoots = 3;
+  // Sets the entries of the surfaces that do not bound the current branch to value.
+  void hold_others(double* g, double value) const {
+    for (int k = 0; k < kRoots; ++k)
+      if (kSurface[k].a != regime && kSurface[k].b != regime) g[k] = value;
+  }
   void roots(double t, const double* y, double* g) {
     if (regime == R::Blend) {
       branch_rates(t, y, surface);
@@ -215,8 +220,7 @@ struct System {
       return;
     }
     stall(t, y, g);
-    for (int k = 0; k < 3; ++k)
-      if (kSurface[k].a != regime && kSurface[k].b != regime) g[k] = 1.0;
+    hold_others(g, 1.0);
   }
 
   // The root functions at the state of the last rhs() call (no evaluation):
@@ -229,8 +233,7 @@ struct System {
       return;
     }
     dyn.switching_functions(g);
-    for (int k = 0; k < 3; ++k)
-      if (kSurface[k].a != regime && kSurface[k].b != regime) g[k] = 1.0;
+    hold_others(g, 1.0);
   }
 
   // Rates of the root functions at the last rhs() call (for the graze check
@@ -240,8 +243,7 @@ struct System {
     r[0] = r[1] = r[2] = 0.0;
     if (regime == R::Blend) return;
     dyn.switching_rates(r);
-    for (int k = 0; k < 3; ++k)
-      if (kSurface[k].a != regime && kSurface[k].b != regime) r[k] = 0.0;
+    hold_others(r, 0.0);
   }
 
   // The branch the hard switch picks at (t, y).
@@ -436,14 +438,56 @@ void cv_error_handler(int, const char* module, const char* function, char* msg, 
   d->message = std::string(module) + "/" + function + ": " + msg;
 }
 
-class Cvode {
+// What both SUNDIALS drivers share: the context and state vector (freed after the derived class
+// has freed its solver memory), the RHS's data, and the one error path of every SUNDIALS call.
+class SundialsRun {
  public:
-  Cvode(System& sys, const SimOptions& opt, double t0, const std::vector<double>& y0) : data_{&sys, {}} {
+  SundialsRun(const SundialsRun&) = delete;
+  SundialsRun& operator=(const SundialsRun&) = delete;
+  const double* y() const { return N_VGetArrayPointer(y_); }
+
+ protected:
+  using FlagName = char* (*)(long int);
+  SundialsRun(System& sys, double t0, const std::vector<double>& y0, const char* solver, FlagName flag_name)
+      : data_{&sys, {}}, solver_(solver), flag_name_(flag_name) {
     check(SUNContext_Create(nullptr, &ctx_), "SUNContext_Create", t0);
-    const int n = sys.size();
-    y_ = N_VNew_Serial(n, ctx_);
+    y_ = N_VNew_Serial(sys.size(), ctx_);
     if (!y_) fail("N_VNew_Serial returned NULL", t0);
     std::copy(y0.begin(), y0.end(), N_VGetArrayPointer(y_));
+  }
+  ~SundialsRun() {
+    if (y_) N_VDestroy(y_);
+    if (ctx_) SUNContext_Free(&ctx_);
+  }
+  // The flag's name, the solver's own message and the time reached.
+  void check(int flag, const char* call, double t) {
+    if (flag >= 0) return;
+    std::ostringstream os;
+    os.precision(10);
+    char* name = flag_name_(flag);
+    os << solver_ << " failed in " << call << " at t = " << t << " s with " << (name ? name : "?");
+    std::free(name);
+    if (!data_.message.empty()) os << ": " << data_.message;
+    throw SimulationError(os.str(), t);
+  }
+  [[noreturn]] void fail(const char* what, double t) {
+    throw SimulationError(std::string("SUNDIALS: ") + what, t);
+  }
+
+  CvodeData data_;
+  SUNContext ctx_ = nullptr;
+  N_Vector y_ = nullptr;
+
+ private:
+  const char* solver_;
+  FlagName flag_name_;
+};
+
+class Cvode : public SundialsRun {
+ public:
+  Cvode(System& sys, const SimOptions& opt, double t0, const std::vector<double>& y0)
+      : SundialsRun(sys, t0, y0, "CVODE", CVodeGetReturnFlagName) {
+    const int n = sys.size();
     mem_ = CVodeCreate(opt.adams ? CV_ADAMS : CV_BDF, ctx_);
     if (!mem_) fail("CVodeCreate returned NULL", t0);
     check(CVodeSetErrHandlerFn(mem_, cv_error_handler, &data_), "CVodeSetErrHandlerFn", t0);
@@ -465,15 +509,11 @@ class Cvode {
     }
     if (opt.locate_stall) check(CVodeRootInit(mem_, System::kRoots, cv_root), "CVodeRootInit", t0);
   }
-  Cvode(const Cvode&) = delete;
-  Cvode& operator=(const Cvode&) = delete;
   ~Cvode() {
     if (mem_) CVodeFree(&mem_);
     if (ls_) SUNLinSolFree(ls_);
     if (A_) SUNMatDestroy(A_);
     if (nls_) SUNNonlinSolFree(nls_);
-    if (y_) N_VDestroy(y_);
-    if (ctx_) SUNContext_Free(&ctx_);
   }
 
   // Advance to tout; returns true when a stall root stopped the step first,
@@ -489,7 +529,6 @@ class Cvode {
     return false;
   }
   void reinit(double t) { check(CVodeReInit(mem_, t, y_), "CVodeReInit", t); }
-  const double* y() const { return N_VGetArrayPointer(y_); }
   void counters(long& nfe, long& nst) {
     long int a = 0, b = 0;
     check(CVodeGetNumRhsEvals(mem_, &a), "CVodeGetNumRhsEvals", 0);
@@ -499,25 +538,6 @@ class Cvode {
   }
 
  private:
-  // The one error path of every SUNDIALS call: the flag's name, CVODE's own
-  // message and the time reached.
-  void check(int flag, const char* call, double t) {
-    if (flag >= 0) return;
-    std::ostringstream os;
-    os.precision(10);
-    char* name = CVodeGetReturnFlagName(flag);
-    os << "CVODE failed in " << call << " at t = " << t << " s with " << (name ? name : "?");
-    std::free(name);
-    if (!data_.message.empty()) os << ": " << data_.message;
-    throw SimulationError(os.str(), t);
-  }
-  [[noreturn]] void fail(const char* what, double t) {
-    throw SimulationError(std::string("SUNDIALS: ") + what, t);
-  }
-
-  CvodeData data_;
-  SUNContext ctx_ = nullptr;
-  N_Vector y_ = nullptr;
   void* mem_ = nullptr;
   SUNMatrix A_ = nullptr;
   SUNLinearSolver ls_ = nullptr;
@@ -526,10 +546,67 @@ class Cvode {
 
 constexpr long kMaxEventsPerStop = 20000;
 
-void run_cvode(System& sys, const SimOptions& opt, const std::vector<Stop>& stops,
-               std::vector<double> y0, Recorder& rec, std::vector<double>& boundary_x, SimResult& res) {
+// A located stall event: the regime taken after it, counted when it changes, and (the first
+// 100000) its time and regime code in the result.
+void record_event(System& sys, hydro::Regime next, double t, SimResult& res) {
+  if (next != sys.regime) ++res.stall_switches;
+  if (res.switch_times.size() < 100000) {
+    res.switch_times.push_back(t);
+    res.switch_regimes.push_back(next == hydro::Regime::Lift ? 0 : next == hydro::Regime::Blend ? 2 : 1);
+  }
+  sys.regime = next;
+}
+
+// --- ARKODE ERKStep (measured alternative) -------------------------------------
+// The same Dormand-Prince 5(4) tableau as dopri5, through SUNDIALS' explicit
+// Runge-Kutta module with its root finding and a re-initialization at each
+// located crossing: the library cost of a one-step method on N_Vectors.
+
+class Arkode : public SundialsRun {
+ public:
+  Arkode(System& sys, const SimOptions& opt, double t0, const std::vector<double>& y0)
+      : SundialsRun(sys, t0, y0, "ARKODE", ERKStepGetReturnFlagName) {
+    mem_ = ERKStepCreate(cv_rhs, t0, y_, ctx_);
+    if (!mem_) fail("ERKStepCreate returned NULL", t0);
+    check(ERKStepSetErrHandlerFn(mem_, cv_error_handler, &data_), "ERKStepSetErrHandlerFn", t0);
+    check(ERKStepSetUserData(mem_, &data_), "ERKStepSetUserData", t0);
+    check(ERKStepSetTableNum(mem_, ARKODE_DORMAND_PRINCE_7_4_5), "ERKStepSetTableNum", t0);
+    check(ERKStepSStolerances(mem_, opt.rtol, opt.atol), "ERKStepSStolerances", t0);
+    check(ERKStepSetMaxNumSteps(mem_, opt.max_steps_per_output), "ERKStepSetMaxNumSteps", t0);
+    if (opt.locate_stall) check(ERKStepRootInit(mem_, System::kRoots, cv_root), "ERKStepRootInit", t0);
+  }
+  ~Arkode() {
+    if (mem_) ERKStepFree(&mem_);
+  }
+  bool advance(double tout, double& t, int* dir) {
+    std::fill(dir, dir + System::kRoots, 0);
+    const int flag = ERKStepEvolve(mem_, tout, y_, &t, ARK_NORMAL);
+    if (flag == ARK_ROOT_RETURN) {
+      check(ERKStepGetRootInfo(mem_, dir), "ERKStepGetRootInfo", t);
+      return true;
+    }
+    check(flag, "ERKStepEvolve", t);
+    return false;
+  }
+  void reinit(double t) { check(ERKStepReInit(mem_, cv_rhs, t, y_), "ERKStepReInit", t); }
+  void counters(long& nfe, long& nst) {
+    long int a = 0, b = 0;
+    check(ERKStepGetNumRhsEvals(mem_, &a), "ERKStepGetNumRhsEvals", 0);
+    check(ERKStepGetNumSteps(mem_, &b), "ERKStepGetNumSteps", 0);
+    nfe += a;
+    nst += b;
+  }
+
+ private:
+  void* mem_ = nullptr;
+};
+
+// The loop over outputs and located events, for either SUNDIALS module (Cvode, Arkode).
+template <class Solver>
+void run_sundials(System& sys, const SimOptions& opt, const std::vector<Stop>& stops, std::vector<double> y0,
+                  Recorder& rec, std::vector<double>& boundary_x, SimResult& res) {
   sys.regime = opt.locate_stall ? sys.regime_at(opt.t0, y0.data()) : hydro::Regime::Auto;
-  Cvode cv(sys, opt, opt.t0, y0);
+  Solver cv(sys, opt, opt.t0, y0);
   double t = opt.t0;
   long nfe = 0, nst = 0;
   for (const Stop& s : stops) {
@@ -546,119 +623,8 @@ void run_cvode(System& sys, const SimOptions& opt, const std::vector<Stop>& stop
                                     " stall events before the next output time: the fluke force chatters at t = " +
                                     std::to_string(t) + " s",
                                 t);
-        const hydro::Regime next = sys.after_root(t, cv.y(), dir);
-        if (next != sys.regime) ++res.stall_switches;
-        if (res.switch_times.size() < 100000) {
-          res.switch_times.push_back(t);
-          res.switch_regimes.push_back(next == hydro::Regime::Lift ? 0 : next == hydro::Regime::Blend ? 2 : 1);
-        }
-        sys.regime = next;
-        cv.counters(nfe, nst);  // ReInit resets CVODE's counters
-        cv.reinit(t);
-      }
-    }
-    const double* y = s.t > opt.t0 ? cv.y() : y0.data();
-    if (s.sample && (opt.record || s.t >= rec.keep_from)) rec.sample(sys, s.t, y);
-    if (s.boundary) boundary_x.push_back(y[0]);
-  }
-  res.y_end.assign(cv.y(), cv.y() + sys.size());
-  cv.counters(nfe, nst);
-  res.rhs_evals = nfe;
-  res.steps = nst;
-}
-
-// --- ARKODE ERKStep (measured alternative) -------------------------------------
-// The same Dormand-Prince 5(4) tableau as dopri5, through SUNDIALS' explicit
-// Runge-Kutta module with its root finding and a re-initialization at each
-// located crossing: the library cost of a one-step method on N_Vectors.
-
-class Arkode {
- public:
-  Arkode(System& sys, const SimOptions& opt, double t0, const std::vector<double>& y0) : data_{&sys, {}} {
-    check(SUNContext_Create(nullptr, &ctx_), "SUNContext_Create", t0);
-    y_ = N_VNew_Serial(sys.size(), ctx_);
-    if (!y_) throw SimulationError("SUNDIALS: N_VNew_Serial returned NULL", t0);
-    std::copy(y0.begin(), y0.end(), N_VGetArrayPointer(y_));
-    mem_ = ERKStepCreate(cv_rhs, t0, y_, ctx_);
-    if (!mem_) throw SimulationError("SUNDIALS: ERKStepCreate returned NULL", t0);
-    check(ERKStepSetErrHandlerFn(mem_, cv_error_handler, &data_), "ERKStepSetErrHandlerFn", t0);
-    check(ERKStepSetUserData(mem_, &data_), "ERKStepSetUserData", t0);
-    check(ERKStepSetTableNum(mem_, ARKODE_DORMAND_PRINCE_7_4_5), "ERKStepSetTableNum", t0);
-    check(ERKStepSStolerances(mem_, opt.rtol, opt.atol), "ERKStepSStolerances", t0);
-    check(ERKStepSetMaxNumSteps(mem_, opt.max_steps_per_output), "ERKStepSetMaxNumSteps", t0);
-    if (opt.locate_stall) check(ERKStepRootInit(mem_, System::kRoots, cv_root), "ERKStepRootInit", t0);
-  }
-  Arkode(const Arkode&) = delete;
-  Arkode& operator=(const Arkode&) = delete;
-  ~Arkode() {
-    if (mem_) ERKStepFree(&mem_);
-    if (y_) N_VDestroy(y_);
-    if (ctx_) SUNContext_Free(&ctx_);
-  }
-  bool advance(double tout, double& t, int* dir) {
-    std::fill(dir, dir + System::kRoots, 0);
-    const int flag = ERKStepEvolve(mem_, tout, y_, &t, ARK_NORMAL);
-    if (flag == ARK_ROOT_RETURN) {
-      check(ERKStepGetRootInfo(mem_, dir), "ERKStepGetRootInfo", t);
-      return true;
-    }
-    check(flag, "ERKStepEvolve", t);
-    return false;
-  }
-  void reinit(double t) { check(ERKStepReInit(mem_, cv_rhs, t, y_), "ERKStepReInit", t); }
-  const double* y() const { return N_VGetArrayPointer(y_); }
-  void counters(long& nfe, long& nst) {
-    long int a = 0, b = 0;
-    check(ERKStepGetNumRhsEvals(mem_, &a), "ERKStepGetNumRhsEvals", 0);
-    check(ERKStepGetNumSteps(mem_, &b), "ERKStepGetNumSteps", 0);
-    nfe += a;
-    nst += b;
-  }
-
- private:
-  void check(int flag, const char* call, double t) {
-    if (flag >= 0) return;
-    std::ostringstream os;
-    os.precision(10);
-    char* name = ERKStepGetReturnFlagName(flag);
-    os << "ARKODE failed in " << call << " at t = " << t << " s with " << (name ? name : "?");
-    std::free(name);
-    if (!data_.message.empty()) os << ": " << data_.message;
-    throw SimulationError(os.str(), t);
-  }
-  CvodeData data_;
-  SUNContext ctx_ = nullptr;
-  N_Vector y_ = nullptr;
-  void* mem_ = nullptr;
-};
-
-// The CVODE driver's loop over outputs and located events, for either SUNDIALS module.
-template <class Solver>
-void run_sundials(System& sys, const SimOptions& opt, const std::vector<Stop>& stops, std::vector<double> y0,
-                  Recorder& rec, std::vector<double>& boundary_x, SimResult& res) {
-  sys.regime = opt.locate_stall ? sys.regime_at(opt.t0, y0.data()) : hydro::Regime::Auto;
-  Solver cv(sys, opt, opt.t0, y0);
-  double t = opt.t0;
-  long nfe = 0, nst = 0;
-  for (const Stop& s : stops) {
-    check_cancel(opt, t);
-    if (s.t > t) {
-      int dir[System::kRoots] = {0, 0, 0};
-      long events = 0;
-      while (cv.advance(s.t, t, dir)) {
-        if (++events > kMaxEventsPerStop)
-          throw SimulationError("more than " + std::to_string(kMaxEventsPerStop) +
-                                    " stall events before the next output time: the fluke force chatters at t = " +
-                                    std::to_string(t) + " s",
-                                t);
-        const hydro::Regime next = sys.after_root(t, cv.y(), dir);
-        if (next != sys.regime) ++res.stall_switches;
-        if (res.switch_times.size() < 100000) {
-          res.switch_times.push_back(t);
-          res.switch_regimes.push_back(next == hydro::Regime::Lift ? 0 : next == hydro::Regime::Blend ? 2 : 1);
-        }
-        sys.regime = next;
-        cv.counters(nfe, nst);
+        record_event(sys, sys.after_root(t, cv.y(), dir), t, res);
+        cv.counters(nfe, nst);  // ReInit resets the solver's counters
         cv.reinit(t);
       }
     }
@@ -1156,9 +1122,8 @@ void run_onestep(System& sys, const SimOptions& opt, double T, const std::vector
     if (opt.locate_stall) {
       double at[System::kRoots];
       const double tol = 100 * std::numeric_limits<double>::epsilon() * (std::fabs(t_new) + (t_new - t));
-      for (int k = 0; k < System::kRoots; ++k) {
-        at[k] = std::numeric_limits<double>::infinity();
-        if (!crosses(g[k], gn[k])) continue;
+      // The zero of switching function k in [a, b] (ga, gb of opposite signs), on the dense output.
+      auto locate = [&](int k, double a, double b, double ga, double gb) {
         const Dense& dense = method.prepare(f);
         auto phi = [&](double s) {
           dense.calc(s, yi);
@@ -1166,7 +1131,12 @@ void run_onestep(System& sys, const SimOptions& opt, double T, const std::vector
           sys.roots(s, yi.data(), gg);
           return gg[k];
         };
-        at[k] = bracket_root(phi, t, t_new, g[k], gn[k], tol);
+        return bracket_root(phi, a, b, ga, gb, tol);
+      };
+      for (int k = 0; k < System::kRoots; ++k) {
+        at[k] = std::numeric_limits<double>::infinity();
+        if (!crosses(g[k], gn[k])) continue;
+        at[k] = locate(k, t, t_new, g[k], gn[k]);
         if (at[k] < t_stop) t_stop = at[k];
         event = true;
       }
@@ -1187,14 +1157,7 @@ void run_onestep(System& sys, const SimOptions& opt, double T, const std::vector
           double gg[System::kRoots];
           sys.roots(ts, yi.data(), gg);
           if (!crosses(a0, gg[k])) continue;
-          const Dense& dense = method.prepare(f);
-          auto phi = [&](double s) {
-            dense.calc(s, yi);
-            double g3[System::kRoots];
-            sys.roots(s, yi.data(), g3);
-            return g3[k];
-          };
-          at[k] = bracket_root(phi, t, ts, a0, gg[k], tol);
+          at[k] = locate(k, t, ts, a0, gg[k]);
           gx[k] = gg[k];
           if (at[k] < t_stop) t_stop = at[k];
           event = true;
@@ -1227,13 +1190,7 @@ void run_onestep(System& sys, const SimOptions& opt, double T, const std::vector
         fail("more than " + std::to_string(kMaxEventsPerStop) +
                  " stall events before the next output time: the fluke force chatters",
              t_stop);
-      const hydro::Regime nr = sys.after_root(t_stop, yi.data(), dir);
-      if (nr != sys.regime) ++res.stall_switches;
-      if (res.switch_times.size() < 100000) {
-        res.switch_times.push_back(t_stop);
-        res.switch_regimes.push_back(nr == hydro::Regime::Lift ? 0 : nr == hydro::Regime::Blend ? 2 : 1);
-      }
-      sys.regime = nr;
+      record_event(sys, sys.after_root(t_stop, yi.data(), dir), t_stop, res);
       y = yi;
       t = t_stop;
       finite = true;
@@ -1408,7 +1365,7 @@ SimResult simulate(const Robot& robot, const FourierGait& gait, const SimOptions
   CycleFigures figures;
   CycleFigures* dense = nullptr;
   if (opt.integrator == Integrator::Cvode) {
-    run_cvode(sys, opt, build_stops(opt, res.period), y0, rec, boundary_x, res);
+    run_sundials<Cvode>(sys, opt, build_stops(opt, res.period), y0, rec, boundary_x, res);
   } else if (opt.integrator == Integrator::Arkode) {
     run_sundials<Arkode>(sys, opt, build_stops(opt, res.period), y0, rec, boundary_x, res);
   } else if (opt.integrator == Integrator::Rk4) {
