@@ -113,24 +113,6 @@ void FourierGait::eval(double t, double* theta, double* theta_dot, double* theta
   }
 }
 
-FourierGait FourierGait::with_fluke(double k_amp, double psi) const {
-  if (!std::isfinite(k_amp) || k_amp < 0)
-    throw std::invalid_argument("k_amp must be finite and >= 0, got " + std::to_string(k_amp));
-  if (!std::isfinite(psi)) throw std::invalid_argument("psi must be finite");
-  std::vector<double> c = coeffs_;
-  const int W = 2 * harmonics_ + 1;
-  double* f = c.data() + (joints_ - 1) * W;
-  f[0] *= k_amp;
-  for (int k = 1; k <= harmonics_; ++k) {
-    // a cos(k(wt+psi)) + b sin(k(wt+psi)) regrouped on cos(kwt), sin(kwt).
-    const double a = f[2 * k - 1], b = f[2 * k];
-    const double ck = std::cos(k * psi), sk = std::sin(k * psi);
-    f[2 * k - 1] = k_amp * (a * ck + b * sk);
-    f[2 * k] = k_amp * (b * ck - a * sk);
-  }
-  return FourierGait(omega_, harmonics_, std::move(c));
-}
-
 namespace {
 
 // c[0..W) <- k (c shifted by psi): a cos(k(wt+psi)) + b sin(k(wt+psi)) regrouped on cos(kwt), sin(kwt).
@@ -144,12 +126,23 @@ void shift_series(double* f, int harmonics, double k_amp, double psi) {
   }
 }
 
-}  // namespace
-
-FourierGait FourierGait::with_fluke_pitch(double k_amp, double psi) const {
+void check_fluke_modification(double k_amp, double psi) {
   if (!std::isfinite(k_amp) || k_amp < 0)
     throw std::invalid_argument("k_amp must be finite and >= 0, got " + std::to_string(k_amp));
   if (!std::isfinite(psi)) throw std::invalid_argument("psi must be finite");
+}
+
+}  // namespace
+
+FourierGait FourierGait::with_fluke(double k_amp, double psi) const {
+  check_fluke_modification(k_amp, psi);
+  std::vector<double> c = coeffs_;
+  shift_series(c.data() + (joints_ - 1) * (2 * harmonics_ + 1), harmonics_, k_amp, psi);
+  return FourierGait(omega_, harmonics_, std::move(c));
+}
+
+FourierGait FourierGait::with_fluke_pitch(double k_amp, double psi) const {
+  check_fluke_modification(k_amp, psi);
   if (k_amp == 1.0 && psi == 0.0) return *this;
   const int W = 2 * harmonics_ + 1;
   // S_{N-1} = theta_2 + ... + theta_{N-1}, summed in joint order from 0 (as robodolphin.gait does).
