@@ -13,6 +13,7 @@ import os
 from . import config as _config
 from . import study
 from . import sweep as _sweep
+from .writers import fixed
 
 C_A = 1.0
 
@@ -42,11 +43,8 @@ def run(cfg: dict, k_vals, psi_vals, out: str, jobs: int, progress: bool) -> dic
 
 
 def _f(x, nd=4) -> str:
-    if x is None or (isinstance(x, float) and not math.isfinite(x)):
-        return "n/a"
-    if isinstance(x, (list, tuple)):
-        return " / ".join(_f(v, 3) for v in x)
-    return f"{x:.{nd}f}"
+    """These tables' numbers: 4 decimals by default, torque lists at 3."""
+    return fixed(x, nd, list_nd=3)
 
 
 def markdown(sec: dict, off: dict) -> list[str]:

@@ -126,10 +126,19 @@ def simulate_clip(cfg: dict, k_amp: float, psi_deg: float, periods: float = 5.0,
     a reference either way when it converged.
     """
     from . import study
+
+    check_timing(fps, speed, frame_every, periods)  # before the study point's runs
+    return clip_of_point(cfg, study.study_point(cfg, k_amp, psi_deg), periods, fps, speed, frame_every, steady)
+
+
+def clip_of_point(cfg: dict, pt: dict, periods: float = 5.0, fps: float = 30.0, speed: float = 1.0,
+                  frame_every: int = 1, steady: bool = False) -> Clip:
+    """:func:`simulate_clip` of a gait whose :func:`robodolphin.study.study_point` is already computed."""
+    from . import study
     from .sim import simulate
 
     check_timing(fps, speed, frame_every, periods)
-    pt = study.study_point(cfg, k_amp, psi_deg)
+    k_amp, psi_deg = pt["summary"]["k_amp"], pt["summary"]["psi_deg"]
     T = pt["summary"]["period_s"]
     vs = pt["summary"]["steady_speed"]
     times = frame_times(0.0, periods * T, fps, speed, frame_every)

@@ -18,7 +18,6 @@ maps.
 
 from __future__ import annotations
 
-import math
 import os
 
 from . import config as _config
@@ -26,6 +25,7 @@ from . import evaluate
 from . import gaitopt
 from . import pareto
 from . import vary
+from .writers import fixed
 
 # (generations, population) of each report size.
 BUDGET = {"quick": (2, 4), "default": (15, None), "full": (40, None)}
@@ -83,11 +83,8 @@ def _summary(row: dict, joints: int) -> dict:
 
 
 def _f(x, nd=4) -> str:
-    if x is None or (isinstance(x, float) and not math.isfinite(x)):
-        return "n/a"
-    if isinstance(x, (list, tuple)):
-        return " / ".join(_f(v, 3) for v in x)
-    return f"{x:.{nd}f}"
+    """These tables' numbers: 4 decimals by default, torque lists at 3."""
+    return fixed(x, nd, list_nd=3)
 
 
 def markdown(sec: dict) -> list[str]:

@@ -34,7 +34,7 @@ from .gait.export import gait_summary
 from .paper import PAPER
 from .progress import phase
 from .provenance import provenance
-from .writers import atomic_open, write_json
+from .writers import atomic_open, fixed, write_json
 
 GRIDS = {
     # (k_amp count for k_s = 1, psi count, k_amp count for ks_max, ks values, ks k-count, ks psi count)
@@ -60,14 +60,6 @@ def _intervals(psi, speed):
     if start is not None:
         out.append((start, prev))
     return out
-
-
-def _fmt(x, nd=3):
-    if x is None or (isinstance(x, float) and not math.isfinite(x)):
-        return "n/a"
-    if isinstance(x, (list, tuple)):
-        return " / ".join(_fmt(v, nd) for v in x)
-    return f"{x:.{nd}f}"
 
 
 def _opt_label(opt: dict) -> str:
@@ -118,7 +110,7 @@ def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: i
                                     title="baseline steady cycle: the body every 1.25 periods (equal axes)"),
              "fig6_snapshots")
         phase("report: baseline animation", progress)
-        clip = animate.simulate_clip(cfg, 1.0, 0.0, periods=2, fps=20, speed=0.5, steady=True)
+        clip = animate.clip_of_point(cfg, bl, periods=2, fps=20, speed=0.5, steady=True)
         files["baseline_swim"] = animate.write(clip, os.path.join(out, "baseline_swim.gif"), fps=20,
                                                size=(640, 360), progress=progress)["file"]
     baseline_time = time.perf_counter() - t0
@@ -131,7 +123,7 @@ def run(cfg: dict, out: str, *, quick: bool = False, full: bool = False, jobs: i
                              out_dir=os.path.join(out, "sweep_ks1"), progress=progress, label="k_s=1")
     sweep1_time = time.perf_counter() - t0
     opt1 = _sweep.optimize(cfg, rows1, "steady", ((0.0, 1.0), (0.0, 180.0)), settings, progress=progress)
-    neg = tuple(float(v) for v in PAPER["ks1_negative_psi"].strip("()").split(","))
+    neg = PAPER["ks1_negative_psi_deg"]
     save(figures.speed_map(rows1, "steady", "steady-cycle mean speed, $k_s$ = 1", optimum=opt1,
                            reference={**_ref("ks1_k_amp", "ks1_psi_deg"), "negative_psi": neg}),
          "fig3_speed_map_ks1")
@@ -290,22 +282,22 @@ def markdown(s: dict) -> str:
         "",
         "| quantity | paper | this project |",
         "|---|---|---|",
-        f"| baseline steady mean speed (m/s) | {P['baseline_steady_speed']} | {_fmt(bl['steady_speed'], 4)} |",
-        f"| baseline 60-period mean from rest (m/s) | not stated | {_fmt(bl['mean_speed_from_rest'], 4)} |",
-        f"| baseline settle time (s) | about 20 | {_fmt(bl['settle_time_s'], 1)} |",
-        f"| baseline torque amplitudes tau1/tau2/tau3 (N m) | {_fmt(P['torque_before'])} | {_fmt(bl['torque_amplitude'])} |",
-        f"| fluke amplitude b (deg) | not stated | {_fmt(bl['fluke_amplitude_deg'], 3)} |",
+        f"| baseline steady mean speed (m/s) | {P['baseline_steady_speed']} | {fixed(bl['steady_speed'], 4)} |",
+        f"| baseline 60-period mean from rest (m/s) | not stated | {fixed(bl['mean_speed_from_rest'], 4)} |",
+        f"| baseline settle time (s) | about 20 | {fixed(bl['settle_time_s'], 1)} |",
+        f"| baseline torque amplitudes tau1/tau2/tau3 (N m) | {fixed(P['torque_before'])} | {fixed(bl['torque_amplitude'])} |",
+        f"| fluke amplitude b (deg) | not stated | {fixed(bl['fluke_amplitude_deg'], 3)} |",
         f"| k_s = 1 optimum (k_amp*, psi*) | ({P['ks1_k_amp']}, {P['ks1_psi_deg']} deg) | "
-        f"({_fmt(o1['k_amp'])}, {_fmt(o1['psi_deg'], 2)} deg) |",
-        f"| k_s = 1 optimum speed (m/s) | {P['ks1_speed']} | {_fmt(o1['speed'], 4)} (steady) |",
+        f"({fixed(o1['k_amp'])}, {fixed(o1['psi_deg'], 2)} deg) |",
+        f"| k_s = 1 optimum speed (m/s) | {P['ks1_speed']} | {fixed(o1['speed'], 4)} (steady) |",
         f"| psi with negative speed at k_amp = 1 (deg) | {P['ks1_negative_psi']} | {neg} (steady); {neg_r} (from rest) |",
-        f"| torque amplitudes at the k_s = 1 optimum (N m) | {_fmt(P['torque_after'])} | {_fmt(run1['torque_amplitude'])} |",
-        f"| k_s = 0.5 pi / b | not stated | {_fmt(s['ks_max'], 3)} |",
+        f"| torque amplitudes at the k_s = 1 optimum (N m) | {fixed(P['torque_after'])} | {fixed(run1['torque_amplitude'])} |",
+        f"| k_s = 0.5 pi / b | not stated | {fixed(s['ks_max'], 3)} |",
         f"| k_s = 0.5 pi / b optimum (k_amp*, psi*) | ({P['ksmax_k_amp']}, {P['ksmax_psi_deg']} deg) | "
-        f"({_fmt(om['k_amp'])}, {_fmt(om['psi_deg'], 2)} deg) |",
-        f"| k_s = 0.5 pi / b optimum speed (m/s) | not stated | {_fmt(om['speed'], 4)} |",
+        f"({fixed(om['k_amp'])}, {fixed(om['psi_deg'], 2)} deg) |",
+        f"| k_s = 0.5 pi / b optimum speed (m/s) | not stated | {fixed(om['speed'], 4)} |",
         f"| torque amplitudes at the k_s = 0.5 pi / b optimum (N m) | not stated | "
-        f"{_fmt(s['ksmax_optimum_run']['torque_amplitude'])} |",
+        f"{fixed(s['ksmax_optimum_run']['torque_amplitude'])} |",
         "",
         "## k_s study (paper Fig. 9)",
         "",
@@ -324,7 +316,7 @@ def markdown(s: dict) -> str:
         "",
         "| value changed | to | steady speed (m/s) | torque amplitudes (N m) |",
         "|---|---|---|---|",
-        *[f"| `{r['key']}` | {r['value']:g} | {_fmt(r['steady_speed'], 4)} | {_fmt(r['torque_amplitude'])} |"
+        *[f"| `{r['key']}` | {r['value']:g} | {fixed(r['steady_speed'], 4)} | {fixed(r['torque_amplitude'])} |"
           for r in s["sensitivity"]],
         "",
         *links_markdown(s["links_study"]),
@@ -365,7 +357,7 @@ def markdown(s: dict) -> str:
         "- The paper leaves the stall angle, the Oswald factor, the fluke's profile drag and the",
         "  buoyancy arm unstated; the model assumes alpha_stall = 15 deg, e = 1, C_Dx = 0.02, d = 0.01 m.",
         "  The steady cycle slides along the stall boundary (peak |alpha| = "
-        f"{_fmt(bl['steady_peak_alpha_deg'], 3)} deg here), so the speed depends directly on alpha_stall.",
+        f"{fixed(bl['steady_peak_alpha_deg'], 3)} deg here), so the speed depends directly on alpha_stall.",
         "- The body wave is mapped onto the robot as docs/model.md defines (phase in the dolphin's metres,",
         "  amplitude scaled to the robot); the paper does not state its mapping, and the fluke amplitude b",
         "  it fitted is not given.",

@@ -80,3 +80,14 @@ def write_csv(path: str | os.PathLike, header: Sequence[str], rows: Iterable[Seq
         w.writerow(header)
         w.writerows(rows)
     return os.fspath(path)
+
+
+def fixed(x, nd: int = 3, list_nd: int | None = None) -> str:
+    """A number for a Markdown table: ``nd`` decimals, "n/a" for None or a non-finite value, a list
+    joined with " / " (``list_nd`` decimals each, ``nd`` by default)."""
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "n/a"
+    if isinstance(x, (list, tuple)):
+        each = nd if list_nd is None else list_nd
+        return " / ".join(fixed(v, each) for v in x)
+    return f"{x:.{nd}f}"
