@@ -192,6 +192,22 @@ def added_mass_coefficients(cfg: dict) -> list[float]:
     return vals
 
 
+def periods_value(key: str, value: Any) -> float:
+    """A run length in periods, in (0, 1e5]."""
+    v = number(key, value)
+    if not 0 < v <= 1e5:
+        raise ConfigError(f"{key} must be in (0, 1e5], got {v:g}")
+    return v
+
+
+def tolerance_value(key: str, value: Any) -> float:
+    """An integrator tolerance (rtol, atol), in (0, 1)."""
+    v = number(key, value)
+    if not 0 < v < 1:
+        raise ConfigError(f"{key} must be in (0, 1), got {v:g}")
+    return v
+
+
 def integer(key: str, value: Any) -> int:
     """An integer setting within its range (_INT_RANGES by the key's last part)."""
     lo, hi = _INT_RANGES[key.rsplit(".", 1)[-1]]
@@ -307,13 +323,9 @@ def validate(cfg: dict) -> None:
     if h["plate_model"] not in ("paper", "sin"):
         raise ConfigError(f"hydro.plate_model must be \"paper\" or \"sin\", got {h['plate_model']!r}")
     s = cfg["sim"]
-    periods = number("sim.periods", s["periods"])
-    if not 0 < periods <= 1e5:
-        raise ConfigError(f"sim.periods must be in (0, 1e5], got {periods:g}")
+    periods_value("sim.periods", s["periods"])
     for k in ("rtol", "atol"):
-        v = number(f"sim.{k}", s[k])
-        if not 0 < v < 1:
-            raise ConfigError(f"sim.{k} must be in (0, 1), got {v:g}")
+        tolerance_value(f"sim.{k}", s[k])
     for k in _INT_RANGES:
         integer(f"sim.{k}", s[k])
     if s["integrator"] not in INTEGRATORS:

@@ -165,19 +165,13 @@ def simulate(
         raise ValueError(
             f"gait has {core_gait.joints} joints; the {robot.links}-link robot needs {robot.links - 1}"
         )
-    periods = _config.number("periods", sim["periods"] if periods is None else periods)
-    if not 0 < periods <= 1e5:
-        raise ValueError(f"periods must be in (0, 1e5], got {periods:g}")
+    periods = _config.periods_value("periods", sim["periods"] if periods is None else periods)
     spp = _config.integer("samples_per_period", sim["samples_per_period"] if samples_per_period is None
                           else samples_per_period)
     steps = _config.integer("rk4_steps_per_period", sim["rk4_steps_per_period"] if rk4_steps_per_period is None
                             else rk4_steps_per_period)
-    tol = {}
-    for name, value in (("rtol", rtol), ("atol", atol)):
-        v = _config.number(name, sim[name] if value is None else value)
-        if not 0 < v < 1:
-            raise ValueError(f"{name} must be in (0, 1), got {v:g}")
-        tol[name] = v
+    tol = {name: _config.tolerance_value(name, sim[name] if value is None else value)
+           for name, value in (("rtol", rtol), ("atol", atol))}
     method = sim["integrator"] if integrator is None else integrator
     if method not in _config.INTEGRATORS:
         raise ValueError(f"integrator must be one of {', '.join(_config.INTEGRATORS)}, got {method!r}")

@@ -106,9 +106,7 @@ def bounds(k_vals: Sequence[float], p_vals: Sequence[float]) -> tuple[tuple[floa
 def fluke_b(cfg: dict) -> float:
     """b (rad): the amplitude of what k_amp scales, the fluke joint or, with gait.fluke_reference =
     "pitch", the fluke's pitch relative to the head (docs/model.md §7.5)."""
-    fluke = _config.fluke_modification(cfg)
-    base = _config.base_gait(cfg)
-    return gait_summary(base)["fluke_amplitude_rad"] if fluke.reference == "joint" else fluke.amplitude(base)
+    return _config.fluke_modification(cfg).amplitude(_config.base_gait(cfg))
 
 
 def ks_max(cfg: dict) -> float:

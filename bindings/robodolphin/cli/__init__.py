@@ -19,7 +19,6 @@ from typing import Sequence
 
 from .._version import __version__
 from ..sim import SimulationError
-from ..store import StoreError
 from . import media, model, reconcile, robots, run, studies
 from .common import EXIT_USAGE
 
@@ -89,10 +88,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SimulationError as e:  # the time reached is in the message
         _fail(command, "simulation failed", e, debug)
         return 1
-    except StoreError as e:
-        _fail(command, "error", e, debug)
-        return 1
-    except RuntimeError as e:  # e.g. nothing to refine: every grid point failed
+    except RuntimeError as e:  # e.g. nothing to refine: every grid point failed; a StoreError
         _fail(command, "error", e, debug)
         return 1
     except OSError as e:

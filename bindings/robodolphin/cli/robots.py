@@ -76,10 +76,10 @@ def cmd_links_study(args, argv) -> int:
     links = links_study.parse_links(args.links)
     if args.periods is not None and not (0 < args.periods <= 1e5):
         raise _config.ConfigError(f"--periods must be in (0, 1e5], got {args.periods}")
+    out = out_dir(args)  # a bad --out is refused before the study, as every other command does
     rows = links_study.run(cfg, links, k_amp=args.k_amp, psi_deg=args.psi_deg, periods=args.periods,
                            jobs=args.jobs, progress=True)
     enough = links_study.enough_links(rows)
-    out = out_dir(args)
     if out:
         write_csv(os.path.join(out, "links_study.csv"), links_study.COLUMNS, links_study.table_rows(rows))
         figures.save(figures.links_study(rows), os.path.join(out, "links_study.png"))
