@@ -364,8 +364,8 @@ SECTIONS = [("rhs", sec_rhs), ("run60", sec_run60), ("steady_point", sec_steady_
             ("numpy", sec_numpy), ("mujoco", sec_mujoco), ("work_precision", sec_work_precision)]
 
 
-def run(quick: bool = False, only=None) -> dict:
-    S = Setup()
+def run(quick: bool = False, only=None, S: Setup | None = None) -> dict:
+    S = S or Setup()  # section k of run.py passes the runner's
     out = {"date": _dt.date.today().isoformat(), "quick": quick, "nproc": os.cpu_count(),
            "loadavg_start": list(os.getloadavg()), "defaults": {"integrator": S.cfg["sim"]["integrator"],
                                                                 "rtol": RTOL, "atol": ATOL},

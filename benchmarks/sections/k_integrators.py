@@ -16,7 +16,7 @@ TITLE = "the integrators side by side"
 
 
 def run(S: Setup, quick: bool, nproc: int = 1) -> dict:
-    out = integrators.run(quick, only=("run60",) if quick else ("run60", "work_precision"))
+    out = integrators.run(quick, only=("run60",) if quick else ("run60", "work_precision"), S=S)
     out["figures"] = [[label, f"{before} -> {after}" if before else after]
                       for label, before, after in integrators.table(out)]
     return out
