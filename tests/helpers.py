@@ -176,3 +176,22 @@ def have_dask() -> bool:
     except ImportError:
         return False
     return True
+
+
+def momenta(robot, q, u):
+    """Linear momentum, angular momentum about the mass centre, the mass centre, and natural scales
+    of the first two (the links' mass centres: O1 for the head, G2..GN for the others)."""
+    import numpy as np
+
+    n = robot.links
+    m, inertia = np.asarray(robot.robot.mass), np.asarray(robot.robot.inertia)
+    names = list(robot.model.point_names)
+    gi = [names.index("O1")] + [names.index(f"G{i}") for i in range(2, n + 1)]
+    pos = robot.model.positions(q, robot.p)[gi]
+    vel = robot.model.velocities(q, u, robot.p)[gi]
+    P = (m[:, None] * vel).sum(0)
+    rc = (m[:, None] * pos).sum(0) / m.sum()
+    d = pos - rc
+    H = (m * (d[:, 0] * vel[:, 1] - d[:, 1] * vel[:, 0])).sum() + (inertia * u[2:]).sum()
+    speed = np.linalg.norm(vel, axis=1)
+    return P, H, rc, (m * speed).sum(), (m * speed * np.linalg.norm(d, axis=1)).sum() + (inertia * np.abs(u[2:])).sum()

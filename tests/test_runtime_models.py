@@ -31,7 +31,7 @@ import pytest
 import robodolphin as rd
 from robodolphin import _core, models, robots
 
-from helpers import EXE, assert_rows_equal, discontinuity_mask, energy_balance_residual, have_dask
+from helpers import EXE, assert_rows_equal, discontinuity_mask, energy_balance_residual, have_dask, momenta
 from test_derivation import SympyEval, assert_rel, model_of, random_loads, random_params, random_state
 
 VACUUM = ["hydro.head_drag=false", "hydro.tail_drag=false", "hydro.fluke_force=false", "hydro.buoyancy=false"]
@@ -122,22 +122,6 @@ def test_bad_values_are_refused_before_a_model_is_built(tmp_path, monkeypatch):
 # --------------------------------------------------------------------------
 # 2. N = 6 physics, with the tolerances of tests/test_simulator.py
 # --------------------------------------------------------------------------
-def momenta(robot, q, u):
-    """Linear momentum, angular momentum about the mass centre, the mass centre, natural scales."""
-    n = robot.links
-    m, inertia = np.asarray(robot.robot.mass), np.asarray(robot.robot.inertia)
-    names = list(robot.model.point_names)
-    gi = [names.index("O1")] + [names.index(f"G{i}") for i in range(2, n + 1)]
-    pos = robot.model.positions(q, robot.p)[gi]
-    vel = robot.model.velocities(q, u, robot.p)[gi]
-    P = (m[:, None] * vel).sum(0)
-    rc = (m[:, None] * pos).sum(0) / m.sum()
-    d = pos - rc
-    H = (m * (d[:, 0] * vel[:, 1] - d[:, 1] * vel[:, 0])).sum() + (inertia * u[2:]).sum()
-    speed = np.linalg.norm(vel, axis=1)
-    return P, H, rc, (m * speed).sum(), (m * speed * np.linalg.norm(d, axis=1)).sum() + (inertia * np.abs(u[2:])).sum()
-
-
 def sine_gait(n):
     k = np.arange(n - 1)
     return _core.FourierGait.sinusoids(OMEGA, list(0.1 + 0.05 * k), list(-2.0 - 0.3 * k))

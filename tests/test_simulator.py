@@ -19,7 +19,7 @@ import pytest
 
 import robodolphin as rd
 from robodolphin import _core
-from helpers import discontinuity_mask, energy_balance_residual
+from helpers import discontinuity_mask, energy_balance_residual, momenta
 
 VACUUM = [
     "hydro.head_drag=false",
@@ -103,23 +103,6 @@ def rest_state(gait, t=0.0):
     q = np.r_[0.0, 0.0, 0.0, th]
     u = np.r_[0.0, 0.0, 0.0, np.cumsum(dth)]
     return q, u
-
-
-def momenta(robot, q, u):
-    """Linear momentum, angular momentum about the mass centre, mass centre, and natural scales."""
-    m = np.asarray(robot.robot.mass)
-    inertia = np.asarray(robot.robot.inertia)
-    gi = idx(robot, MASS_POINTS)
-    pos = robot.model.positions(q, robot.p)[gi]
-    vel = robot.model.velocities(q, u, robot.p)[gi]
-    P = (m[:, None] * vel).sum(0)
-    rc = (m[:, None] * pos).sum(0) / m.sum()
-    d = pos - rc
-    H = (m * (d[:, 0] * vel[:, 1] - d[:, 1] * vel[:, 0])).sum() + (inertia * u[2:]).sum()
-    speed = np.linalg.norm(vel, axis=1)
-    scale_P = (m * speed).sum()
-    scale_H = (m * speed * np.linalg.norm(d, axis=1)).sum() + (inertia * np.abs(u[2:])).sum()
-    return P, H, rc, scale_P, scale_H
 
 
 # ----- docs/model.md §5 load formulas, written out independently ---------------------
