@@ -257,6 +257,7 @@ void bind_results(py::module_& m) {
       .member("fluke_amplitude", &SweepRecord::fluke_amplitude)
       .member("mean_speed_from_rest", &SweepRecord::mean_speed_from_rest)
       .member("torque_amplitude_from_rest", &SweepRecord::torque_amplitude_from_rest)
+      .member("last_period_speed_from_rest", &SweepRecord::last_period_speed_from_rest)
       .member("settle_time", &SweepRecord::settle_time)
       .member("steady", &SweepRecord::steady)
       .member("wall_time", &SweepRecord::wall_time)

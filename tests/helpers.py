@@ -21,12 +21,12 @@ PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 DOC_COLUMNS = [
     "k_amp", "psi_deg", "fluke_amplitude_deg", "steady_speed", "mean_speed_from_rest",
     "tau1_amplitude", "tau2_amplitude", "tau3_amplitude", "mean_power_w", "cost_of_transport",
-    "settle_time_s", "mean_u2", "peak_alpha_deg", "mean_positive_power_w", "mean_absolute_power_w", "tip_excursion_m",
+    "settle_time_s", "last_period_speed_from_rest", "mean_u2", "peak_alpha_deg", "mean_positive_power_w", "mean_absolute_power_w", "tip_excursion_m",
     "fluke_thrust_n", "strouhal",
     "froude_efficiency", "floquet_max_modulus", "stability",
     *(f"floquet{k}_{part}" for k in range(1, 5) for part in ("modulus", "angle_deg")),
     "best_residual", "section_spread", "section_frequency", "section_peak_share", "section_mean_speed",
-    "status", "newton_iterations", "wall_time_s", "error",
+    "status", "newton_iterations", "wall_time_s", "error", "warnings",
 ]
 
 # The grid shared by the resume tests (threads and Dask) and their reference run.

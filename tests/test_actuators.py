@@ -38,7 +38,7 @@ def test_ideal_actuators_are_the_prescribed_mode_bit_for_bit(ideal_run):
     r = rd.simulate(cfg, periods=2, samples_per_period=100)
     for k in _core.SimResult.SERIES:
         np.testing.assert_array_equal(r.series[k], ideal_run.series[k], err_msg=k)
-    assert r.summary["torque_amplitude"] == ideal_run.summary["torque_amplitude"]
+    assert r.summary["torque_amplitude_from_rest"] == ideal_run.summary["torque_amplitude_from_rest"]
     assert "tracking" not in r.summary and "theta_ref" not in r.series
     gait = rd.config.core_gait(rd.config.gait(cfg))
     a, b = (_core.steady_state(rob, gait, max_newton=2, fallback_periods=4)
@@ -129,12 +129,12 @@ def test_position_servo_converges_to_the_ideal_gait_as_the_gains_grow(ideal_run)
     """kp = 1e3, 1e4, 1e5 N m/rad (kd critical for a 2e-3 kg m^2 joint): the mean speed and the last
     period's torque amplitudes approach the ideal gait's as 1/kp (each decade ~10x), within 1e-4 at 1e5."""
     ref_v = ideal_run.summary["mean_speed"]
-    ref_tau = np.array(ideal_run.summary["torque_amplitude"])
+    ref_tau = np.array(ideal_run.summary["torque_amplitude_from_rest"])
     dv, dtau = [], []
     for kp in (1e3, 1e4, 1e5):
         r = rd.simulate(servo(kp, 2 * math.sqrt(kp * 2e-3), *STIFF), periods=2, samples_per_period=100)
         dv.append(abs(r.summary["mean_speed"] - ref_v) / abs(ref_v))
-        dtau.append(np.max(np.abs(np.array(r.summary["torque_amplitude"]) - ref_tau) / ref_tau))
+        dtau.append(np.max(np.abs(np.array(r.summary["torque_amplitude_from_rest"]) - ref_tau) / ref_tau))
     for errs in (dv, dtau):
         assert 5 < errs[0] / errs[1] < 20 and 5 < errs[1] / errs[2] < 20, errs
     assert dv[-1] < 1e-4 and dtau[-1] < 1e-4, (dv, dtau)

@@ -44,7 +44,7 @@ def _rigid(robot):
 def _figures(cfg, robot, periods, integrator="dopri5"):
     """What a run's numbers are: the mean speed from rest, the end state and the torque amplitudes."""
     r = rd.simulate(cfg, robot=robot, periods=periods, integrator=integrator)
-    return [r.summary["mean_speed"], *r.summary["y_end"], *r.summary["torque_amplitude"]]
+    return [r.summary["mean_speed"], *r.summary["y_end"], *r.summary["torque_amplitude_from_rest"]]
 
 
 def test_without_added_mass_the_rigid_chain_is_unchanged_bit_for_bit():

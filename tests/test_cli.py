@@ -74,7 +74,7 @@ def test_cli_simulate_json_and_outputs(tmp_path, cfg_fast):
     s = run_json(["simulate", *FAST, "--out", out, "--json"], cwd=REPO)
     # The columns of a sweep row, by the same names (robodolphin.point), and what the run adds.
     assert list(s)[:len(DOC_COLUMNS)] == DOC_COLUMNS
-    for key in ("periods", "period_s", "period_mean_speed", "torque_amplitude_from_rest_last_period", "rhs_evals"):
+    for key in ("periods", "period_s", "period_mean_speed", "torque_amplitude_from_rest", "rhs_evals"):
         assert key in s, key
     assert all(s[f"tau{k}_amplitude"] > 0 for k in (1, 2, 3))
     assert s["status"] in ("newton", "integration") and s["error"] == ""
@@ -94,7 +94,10 @@ def test_cli_simulate_json_and_outputs(tmp_path, cfg_fast):
     assert 0 < s["mean_speed_from_rest"] < s["steady_speed"]  # 10 periods from rest: still accelerating
 
     header, rows = read_csv(out / "series.csv")
-    assert header[:3] == ["t", "x", "y"] and "u1" in header and "tau1" in header
+    # Every column names its unit (issue 24 item 3); the fluke's force is there.
+    assert header[:3] == ["t_s", "x_m", "y_m"] and "u1_m_s" in header and "tau1_n_m" in header
+    assert {"theta1_rad", "u3_rad_s", "u1dot_m_s2", "u3dot_rad_s2", "alpha_rad", "J4_x_m", "fluke_force_x_n",
+            "power_w"} <= set(header)
     data = np.array(rows, dtype=float)
     t, x = data[:, 0], data[:, 1]
     assert t[0] == 0.0 and np.all(np.diff(t) > 0)
@@ -195,7 +198,7 @@ def test_cli_report_quick(quick_report):
     limits = list(g["limits"].values())
     for name in ("fluke_only", "whole_gait"):
         assert g[name]["steady_speed"] >= g["baseline"]["steady_speed"]
-        assert all(t <= lim for t, lim in zip(g[name]["torque_amplitude"], limits))
+        assert all(t <= lim for t, lim in zip(g[name]["torque_amplitude_steady"], limits))
     assert "## The whole gait against the fluke alone" in md and "## Speed against efficiency" in md
     # The readings of the paper: every reading's row.
     from robodolphin import reconcile

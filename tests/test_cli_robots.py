@@ -145,7 +145,7 @@ def test_report_quick_on_a_five_link_robot(quick_report):
     """The report of a robot with a runtime model (the run test_cli.py's report test reads too)."""
     out = quick_report
     doc = json.loads((out / "report.json").read_text())
-    assert len(doc["baseline"]["torque_amplitude"]) == 4 and math.isfinite(doc["baseline"]["steady_speed"])
+    assert len(doc["baseline"]["torque_amplitude_steady"]) == 4 and math.isfinite(doc["baseline"]["steady_speed"])
     assert [r["links"] for r in doc["links_study"]["rows"]] == [4, 5]
     assert doc["provenance"]["model"]["links"] == 5
     md = (out / "report.md").read_text()

@@ -103,7 +103,7 @@ def test_the_pareto_front_has_no_dominated_point(tmp_path):
 def test_cli_optimize_with_limits(tmp_path):
     s = run_json(["optimize", *FAST, "--vary", "gait.amp_factor[2]=0.8:1.3:2", "--max-torque", "3=0.245",
                   "--generations", "2", "--population", "4", "--no-progress", "--out", tmp_path / "o", "--json"])
-    assert s["method"] == "cma-es" and s["torque_amplitude"][2] <= 0.245 * (1 + 1e-9)
+    assert s["method"] == "cma-es" and s["torque_amplitude_steady"][2] <= 0.245 * (1 + 1e-9)
     assert (tmp_path / "o" / "optimize_path.csv").is_file()
     assert (tmp_path / "o" / "optimize_map.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     doc = json.loads((tmp_path / "o" / "optimum.json").read_text())

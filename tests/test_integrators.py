@@ -133,12 +133,12 @@ def test_last_period_figures_of_a_run_from_rest(cfg, robot, base):
     # the same last period by CVODE, from its own state one period before the end
     head = _core.simulate(robot, g, periods=59, record=False, samples_per_period=1, **REF)
     tau, alpha = converged_figures(robot, g, head["y_end"], 59 * T, 1)
-    np.testing.assert_allclose(res.summary["torque_amplitude"], tau, rtol=5e-8)
+    np.testing.assert_allclose(res.summary["torque_amplitude_from_rest"], tau, rtol=5e-8)
     # the dense figures bound every recorded sample of the last period
     last = res.t >= res.t[-1] - T * (1 + 1e-9)
     amp_samples = np.ptp(res.tau[last], axis=0) / 2
-    assert np.all(np.asarray(res.summary["torque_amplitude"]) >= amp_samples * (1 - 1e-12))
-    assert np.all(np.asarray(res.summary["torque_amplitude"]) <= amp_samples * 1.05)
+    assert np.all(np.asarray(res.summary["torque_amplitude_from_rest"]) >= amp_samples * (1 - 1e-12))
+    assert np.all(np.asarray(res.summary["torque_amplitude_from_rest"]) <= amp_samples * 1.05)
     # mean power: Simpson per step on the dense output against the samples' trapezoid
     assert res.summary["mean_power"] == pytest.approx(np.trapezoid(res.power[last], res.t[last]) / T, rel=2e-2)
 

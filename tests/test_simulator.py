@@ -553,7 +553,7 @@ def test_cvode_matches_rk4_speed(cvode_rk4_runs, gait_name):
 def test_cvode_matches_rk4_torque_amplitude_sine(cvode_rk4_runs):
     """The sinusoid's steady cycle stays (just) below stall: the torques agree closely."""
     cv, rk = cvode_rk4_runs["sine"]
-    np.testing.assert_allclose(cv.summary["torque_amplitude"], rk.summary["torque_amplitude"], rtol=3e-4)
+    np.testing.assert_allclose(cv.summary["torque_amplitude_from_rest"], rk.summary["torque_amplitude_from_rest"], rtol=3e-4)
     last = cv.t >= cv.t[-1] - cv.summary["period"] * (1 + 1e-9)
     assert np.all(cv.branch[last] == 0)
 
@@ -888,8 +888,8 @@ def test_summary_fields(robot, short_run):
     assert s["duration"] == pytest.approx(3 * T)
     for key in ("mean_speed", "mean_power", "settle_time", "wall_time", "duration"):
         assert math.isfinite(s[key]), key
-    assert all(math.isfinite(x) for x in s["period_mean_speed"] + s["torque_amplitude"] + list(s["y_end"]))
-    assert len(s["period_mean_speed"]) == 3 and len(s["torque_amplitude"]) == 3 and len(s["y_end"]) == 6
+    assert all(math.isfinite(x) for x in s["period_mean_speed"] + s["torque_amplitude_from_rest"] + list(s["y_end"]))
+    assert len(s["period_mean_speed"]) == 3 and len(s["torque_amplitude_from_rest"]) == 3 and len(s["y_end"]) == 6
     assert s["rhs_evals"] > 0 and s["steps"] > 0
     # mean speed = x(end) / duration; period means from x at the period boundaries
     assert s["mean_speed"] == pytest.approx(res.q[-1, 0] / s["duration"], rel=1e-12)
@@ -898,7 +898,7 @@ def test_summary_fields(robot, short_run):
     np.testing.assert_allclose(s["y_end"], np.r_[res.q[-1, :3], res.u[-1, :3]], rtol=0, atol=1e-14)
     # torque amplitude: half peak-to-peak over the last period's samples
     last = res.tau[-41:]
-    np.testing.assert_allclose(s["torque_amplitude"], np.ptp(last, axis=0) / 2, rtol=1e-12)
+    np.testing.assert_allclose(s["torque_amplitude_from_rest"], np.ptp(last, axis=0) / 2, rtol=1e-12)
     # mean power: trapezoid mean of the joint power over the last period
     p = res.power[-41:]
     assert s["mean_power"] == pytest.approx(np.trapezoid(p, res.t[-41:]) / T, rel=1e-9)
@@ -916,7 +916,7 @@ def test_save_round_trip(tmp_path, short_run):
     with open(files["summary"]) as fh:
         summary = json.load(fh)
     assert summary["mean_speed"] == res.summary["mean_speed"]
-    assert summary["torque_amplitude"] == list(res.summary["torque_amplitude"])
+    assert summary["torque_amplitude_from_rest"] == list(res.summary["torque_amplitude_from_rest"])
     with open(files["csv"], newline="") as fh:
         rows = list(csv.reader(fh))
     header, body = rows[0], np.array(rows[1:], dtype=float)

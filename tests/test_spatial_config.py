@@ -46,7 +46,8 @@ def test_a_spatial_run_has_3d_shapes_and_a_spatial_summary():
     assert s["heading_change"] == pytest.approx(sum(s["period_heading_change"]), abs=1e-12)
     np.testing.assert_allclose(res.point("O1"), res.q[:, :3], rtol=0, atol=1e-14)
     cols, data = res.flat_columns()
-    assert cols[:8] == ["t", "x", "y", "z", "qw", "qx", "qy", "qz"] and "nose_z" in cols
+    assert cols[:8] == ["t_s", "x_m", "y_m", "z_m", "qw", "qx", "qy", "qz"] and "nose_z_m" in cols
+    assert "fluke_force_z_n" in cols and "w1dot_rad_s2" in cols
     assert len(cols) == len(data)
 
 

@@ -167,7 +167,7 @@ def test_the_cli_sweeps_optimizes_and_ranks_the_spatial_keys(tmp_path, capsys):
     opt = run_json(["optimize", *base, "--objective", "turn-rate", "--vary", "gait.lateral_amp_deg[1]=0:10:2",
                     "--vary", "gait.bias_deg[1]=2:8:2", "--max-torque", "1=5", "--generations", "1",
                     "--population", "4"])
-    assert opt["objective"] == "turn-rate" and opt["value"] > 0 and opt["torque_amplitude"][0] <= 5
+    assert opt["objective"] == "turn-rate" and opt["value"] > 0 and opt["torque_amplitude_steady"][0] <= 5
     p = run_json(["pareto", *base, "--vary", "gait.lateral_phase_deg[1]=0:90:2", "--set",
                   "gait.lateral_amp_deg=[0, 4, 0]"])
     assert p["points"] == 2

@@ -35,7 +35,7 @@ def run(cfg: dict, k_vals, psi_vals, out: str, jobs: int, progress: bool) -> dic
         "added_mass_per_length": robot.model_parameter("ma"),
         "added_mass_kg": [m * L for m, L in zip(robot.model_parameter("ma"), on["robot"]["length"])],
         "baseline": {**{k: bl["summary"][k] for k in ("steady_speed", "mean_speed_from_rest")},
-                     "torque_amplitude": point.torques(bl["summary"], robot.links - 1),
+                     "torque_amplitude_steady": point.torques(bl["summary"], robot.links - 1),
                      **{k: bl["summary"][k] for k in ("mean_power_w", "cost_of_transport", "status")}},
         "optimum": {k: opt[k] for k in ("k_amp", "psi_deg", "speed", "grid_best")},
         "negative_psi_range": [min(neg), max(neg)] if neg else None,
@@ -67,7 +67,7 @@ def markdown(sec: dict, off: dict) -> list[str]:
         "| | added mass off (the paper's model) | on (C_a = 1) |",
         "|---|---|---|",
         f"| baseline steady speed (m/s) | {_f(b0['steady_speed'])} | {_f(b1['steady_speed'])} |",
-        f"| baseline torque amplitudes (N m) | {_f(b0['torque_amplitude'])} | {_f(b1['torque_amplitude'])} |",
+        f"| baseline torque amplitudes (N m) | {_f(b0['torque_amplitude_steady'])} | {_f(b1['torque_amplitude_steady'])} |",
         f"| baseline mean joint power (W) | {_f(b0['mean_power_w'])} | {_f(b1['mean_power_w'])} |",
         f"| baseline cost of transport | {_f(b0['cost_of_transport'])} | {_f(b1['cost_of_transport'])} |",
         f"| k_s = 1 optimum (k_amp, psi) | ({_f(o0['k_amp'], 3)}, {_f(o0['psi_deg'], 2)} deg) | "

@@ -125,7 +125,9 @@ def apply_overrides(cfg: dict, overrides: Iterable[str]) -> dict:
 
     Args:
         cfg: The configuration.
-        overrides: The strings; values are TOML literals (``hydro.d=0.02``, ``'robot.mass=[7, 0.1]'``).
+        overrides: The strings; values are TOML literals (``hydro.d=0.02``, ``'robot.mass=[7, 0.1]'``); one
+            element of a per-link or per-joint list is named as ``--vary`` names it, 0-based
+            (``robot.mass[0]=5``: link 1, the head; ``gait.amp_factor[0]=0.8``: joint 1, theta_2).
 
     Raises:
         ConfigError: A string is malformed or names an unknown key.
@@ -139,8 +141,25 @@ def apply_overrides(cfg: dict, overrides: Iterable[str]) -> dict:
             raise ConfigError(f"--set {item!r}: expected key=value, e.g. hydro.d=0.02")
         key, text = item.split("=", 1)
         key = key.strip()
+        if key.endswith("]"):  # one element of a per-link or per-joint list, as --vary names it: robot.mass[0]
+            _set_element(cfg, key, text.strip())
+            continue
         set_value(cfg, key, parse_literal(key, text.strip()))
     return cfg
+
+
+def _set_element(cfg: dict, key: str, text: str) -> None:
+    """``--set section.name[i]=value``: the key language of ``--vary`` (``robodolphin.keys``, 0-based index)."""
+    from . import keys as _keys  # keys builds on this module
+
+    try:
+        value = float(text)
+    except ValueError:
+        raise ConfigError(f"--set {key}={text}: one element of a list takes a number") from None
+    try:
+        _keys.set_value(cfg, key, value)
+    except ConfigError as e:
+        raise ConfigError(str(e).replace("--vary", "--set")) from None
 
 
 def load_config(path: str | os.PathLike | None = None, overrides: Iterable[str] = ()) -> dict:
@@ -357,9 +376,22 @@ def joint_modification(cfg: dict) -> tuple[list[float], list[float]]:
     return amps, phases
 
 
+def _at_gait_frequency(cfg: dict, fit: FourierGait) -> FourierGait:
+    """The fit replayed at ``gait.frequency_hz`` (its joint profiles, amplitudes and phases kept, time scaled: theta(t)
+    becomes theta(t f_g / f)); unchanged at 0 (the wave's frequency)."""
+    f_g = float(cfg["gait"].get("frequency_hz", 0.0) or 0.0)
+    if f_g == 0.0:
+        return fit
+    omega = 2.0 * math.pi * f_g
+    samples = fit.samples
+    if samples is not None:  # the fit's instants on the new time scale (its angles unchanged)
+        samples = dataclasses.replace(samples, t=samples.t * (fit.omega / omega), omega=omega)
+    return FourierGait(omega, fit.coeffs, samples)
+
+
 def base_gait(cfg: dict) -> FourierGait:
     """The gait before the fluke modification: the fit, with the per-joint factors and phases applied."""
-    fit = fitted_gait(cfg)
+    fit = _at_gait_frequency(cfg, fitted_gait(cfg))
     amps, phases = joint_modification(cfg)
     if not (all(a == 1.0 for a in amps) and all(p == 0.0 for p in phases)):
         try:

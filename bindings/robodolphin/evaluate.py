@@ -20,6 +20,7 @@ import numpy as np
 
 from . import _core
 from . import config as _config
+from . import evidence
 from . import point
 from . import spatial as _spatial
 from . import spatial_sweep as _spatial_sweep
@@ -31,6 +32,7 @@ def evaluate_points(
     robot, base_gait, points: Sequence[tuple[float, float]], settings: SweepSettings, threads: int = 1,
     chains: Sequence[int] | None = None, on_row: Callable[[int, dict], None] | None = None,
     stop: "_core.StopFlag | None" = None, fluke: FlukeModification | None = None,
+    limits: "evidence.Limits | None" = None,
 ) -> list[dict]:
     """The rows of the given (k_amp, psi_deg) points of one robot and base gait (C++, GIL released).
 
@@ -46,6 +48,8 @@ def evaluate_points(
             have the error "interrupted".
         fluke: What (k_amp, psi_deg) modify (``config.fluke_modification(cfg)``; default the fluke
             joint, psi a phase lead in degrees).
+        limits: The configuration's warning limits (``evidence.limits``): each row's ``warnings`` column is
+            filled from them (default: the column is left out).
 
     Returns:
         The rows, in the points' order.
@@ -59,13 +63,21 @@ def evaluate_points(
     if chains is not None and not settings.from_rest:
         chain = np.asarray(chains, dtype=np.int64)
     joints = robot.links - 1
+    period = 2.0 * math.pi / base_gait.omega
+    # The run from rest's (duration, period): a settle time at its end is no settle time (point.unsettled).
+    run_span = (settings.from_rest_periods * period, period) if settings.from_rest else None
+
+    def judged(r: dict) -> dict:
+        if limits is not None:
+            r["warnings"] = evidence.point_text(r, limits)
+        return r
 
     if _spatial.is_spatial(robot):  # the same point on the spatial core, plus the path's columns
-        body_length, period = robot.total_length, 2.0 * math.pi / base_gait.omega
+        body_length = robot.total_length
 
         def spatial_row(i: int, rec) -> dict:
-            return point.row(rec, robot.total_mass, joints, points[i],
-                             path=_spatial_sweep.spatial_values(rec, body_length, period))
+            return judged(point.row(rec, robot.total_mass, joints, points[i],
+                                    path=_spatial_sweep.spatial_values(rec, body_length, period), run=run_span))
 
         recs = _spatial_sweep.evaluate(
             robot, base_gait, k, psi, point.sweep_options(settings, threads, fluke.reference), chains=chain,
@@ -73,7 +85,7 @@ def evaluate_points(
         return [spatial_row(i, r) for i, r in enumerate(recs)]
 
     def row_of(i: int, rec: "_core.SweepRecord") -> dict:
-        return point.row(rec, robot.total_mass, joints, points[i])
+        return judged(point.row(rec, robot.total_mass, joints, points[i], run=run_span))
 
     recs = _core.sweep(
         robot, base_gait, k, psi, point.sweep_options(settings, threads, fluke.reference), chain=chain,
@@ -94,7 +106,8 @@ def rows_at(cfg: dict, points: Sequence[tuple[float, float]], settings: SweepSet
         The points' rows, in order.
     """
     robot, base = built(cfg)
-    return evaluate_points(robot, base, points, settings, fluke=_config.fluke_modification(cfg))
+    return evaluate_points(robot, base, points, settings, fluke=_config.fluke_modification(cfg),
+                           limits=evidence.limits(cfg, settings.from_rest_periods))
 
 
 def run(groups: Sequence, keys: Sequence[str], settings: SweepSettings, tasks: Sequence[tuple], threads: int = 1,
@@ -137,7 +150,8 @@ def run(groups: Sequence, keys: Sequence[str], settings: SweepSettings, tasks: S
         got = evaluate_points(robot, base, [(t[2], t[3]) for t in items], settings, threads=n_threads,
                               chains=[t[4] for t in items],
                               on_row=None if on_row is None else (lambda i, r: on_row(index[i], tagged(r))),
-                              stop=stop, fluke=_config.fluke_modification(gcfg))
+                              stop=stop, fluke=_config.fluke_modification(gcfg),
+                              limits=evidence.limits(gcfg, settings.from_rest_periods))
         for i, r in zip(index, got):
             rows[i] = tagged(r)
 

@@ -77,7 +77,7 @@ def run(cfg: dict, ks_max: float, map_rows: list[dict], out: str, size: str, job
 def _summary(row: dict, joints: int) -> dict:
     return {"steady_speed": row["steady_speed"], "cost_of_transport": row["cost_of_transport"],
             "mean_power_w": row["mean_power_w"],
-            "torque_amplitude": [row[f"tau{k}_amplitude"] for k in range(1, joints + 1)]}
+            "torque_amplitude_steady": [row[f"tau{k}_amplitude"] for k in range(1, joints + 1)]}
 
 
 def _f(x, nd=4) -> str:
@@ -100,10 +100,10 @@ def markdown(sec: dict) -> list[str]:
         "",
         "| gait | steady speed (m/s) | torque amplitudes (N m) | cost of transport | evaluations |",
         "|---|---|---|---|---|",
-        f"| baseline | {_f(b['steady_speed'])} | {_f(b['torque_amplitude'])} | {_f(b['cost_of_transport'])} | |",
+        f"| baseline | {_f(b['steady_speed'])} | {_f(b['torque_amplitude_steady'])} | {_f(b['cost_of_transport'])} | |",
         f"| fluke only: k_amp = {f['point']['gait.k_amp']:.3f}, psi = {f['point']['gait.psi_deg']:.2f} deg | "
-        f"{_f(f['steady_speed'])} | {_f(f['torque_amplitude'])} | {_f(f['cost_of_transport'])} | {f['evaluations']} |",
-        f"| whole gait: {pts} | {_f(w['steady_speed'])} | {_f(w['torque_amplitude'])} | "
+        f"{_f(f['steady_speed'])} | {_f(f['torque_amplitude_steady'])} | {_f(f['cost_of_transport'])} | {f['evaluations']} |",
+        f"| whole gait: {pts} | {_f(w['steady_speed'])} | {_f(w['torque_amplitude_steady'])} | "
         f"{_f(w['cost_of_transport'])} | {w['evaluations']} |",
         "",
         f"At the baseline's torques the whole gait swims {gain:+.4f} m/s faster than the best fluke-only gait "

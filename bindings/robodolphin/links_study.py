@@ -69,7 +69,7 @@ def _point(cfg: dict, k_amp: float, psi_deg: float, periods: float | None, model
         "mean_speed_from_rest": s["mean_speed_from_rest"],
         "mean_power_w": s["mean_power_w"],
         "cost_of_transport": s["cost_of_transport"],
-        "torque_amplitude": taus,
+        "torque_amplitude_steady": taus,
         "tau1_amplitude": taus[0] if taus else math.nan,
         "max_torque_amplitude": max(taus) if taus else math.nan,
         "fluke_joint_torque_amplitude": taus[-1] if taus else math.nan,
@@ -113,7 +113,9 @@ def run(cfg: dict | None, links: Sequence[int], *, k_amp: float = 1.0, psi_deg: 
     are simulated on ``jobs`` threads (the core releases the GIL).
 
     Args:
-        cfg: The configuration whose hydro, wave, gait and sim sections are used; default the paper preset.
+        cfg: The configuration: its robot is the model of every chain (``robots.like_robot``: its head, fluke,
+            total length and mass kept, its tail cut into N - 2 equal segments), its hydro, wave, gait and sim
+            sections are used; default the paper preset.
         links: The link counts N, each in [2, 12].
         k_amp: The fluke's amplitude factor.
         psi_deg: The fluke's phase advance (deg).
@@ -123,11 +125,13 @@ def run(cfg: dict | None, links: Sequence[int], *, k_amp: float = 1.0, psi_deg: 
 
     Returns:
         One row per N (ascending): ``links``, ``steady_speed``, ``speed_ratio`` (over the longest
-        chain's), ``mean_power_w``, ``cost_of_transport``, ``torque_amplitude``,
+        chain's), ``mean_power_w``, ``cost_of_transport``, ``torque_amplitude_steady``,
         ``wave_fit_residual_m``, ...
     """
     links = sorted(set(int(n) for n in links))
-    cfgs = [robots.config_like(cfg, n) for n in links]
+    # The configuration's own robot is the model of every chain (its head, fluke, total length and mass): the
+    # paper preset's gives the paper robot's chains.
+    cfgs = [robots.config_like(cfg, n, like="paper" if cfg is None else "robot") for n in links]
     kinds = ["compiled-in" if _models.ensure(n, progress=progress).source == "compiled-in" else "runtime"
              for n in links]
     with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
@@ -136,6 +140,15 @@ def run(cfg: dict | None, links: Sequence[int], *, k_amp: float = 1.0, psi_deg: 
     for r in rows:
         r["speed_ratio"] = r["steady_speed"] / ref if math.isfinite(ref) and ref != 0 else math.nan
     return rows
+
+
+def robot_text(cfg: dict | None) -> str:
+    """Which robot the chains are like: the paper's, or the configuration's (its head, fluke, length and mass)."""
+    r = (cfg or _config.default_config())["robot"]
+    if cfg is None or all(r[k] == _config.default_config()["robot"][k] for k in robots.BODY_KEYS):
+        return "the paper robot"
+    return (f"the configuration's {len(r['mass'])}-link robot (head {r['mass'][0]:.4g} kg, fluke {r['mass'][-1]:.4g} kg, "
+            f"total length {sum(r['length']):.4g} m, mass {sum(r['mass']):.4g} kg)")
 
 
 def enough_links(rows: Sequence[dict], tolerance: float = TOLERANCE) -> int | None:

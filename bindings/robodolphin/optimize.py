@@ -8,6 +8,7 @@ from typing import Sequence
 import numpy as np
 
 from . import config as _config
+from . import evidence
 from .evaluate import evaluate_points
 from .point import SweepSettings, objective_value
 from .progress import Progress
@@ -51,6 +52,7 @@ def optimize(
     robot = _config.robot(cfg)
     base = _config.core_gait(_config.base_gait(cfg))
     fluke = _config.fluke_modification(cfg)
+    lim = evidence.limits(cfg, settings.from_rest_periods)
     finite = [r for r in rows if math.isfinite(objective_value(r, objective))]
     if not finite:
         raise RuntimeError("no grid point has a finite objective; nothing to refine")
@@ -69,7 +71,7 @@ def optimize(
         p = float(np.clip(x[1], p_lo, p_hi))
         key = (k, p)
         if key not in seen:
-            seen[key] = evaluate_points(robot, base, [key], settings, fluke=fluke)[0]
+            seen[key] = evaluate_points(robot, base, [key], settings, fluke=fluke, limits=lim)[0]
             bar.update(1)
         row = seen[key]
         v = objective_value(row, objective)

@@ -154,11 +154,18 @@ def cost_of_transport(power: float, total_mass: float, speed: float) -> float:
     return power / (total_mass * G * abs(speed))
 
 
+def unsettled(settle_time: float, duration: float, period: float) -> bool:
+    """Whether a run from rest never settled: its settle time (``_core.settle_time``: the start of the first
+    period from which every period's mean speed stays within 1 % of the reference) is its last period's end."""
+    return math.isfinite(settle_time) and settle_time >= duration - 0.5 * period
+
+
 class Reading:
     """A ``SweepRecord`` as the columns read it: the steady cycle when it was found, the robot's mass."""
 
-    def __init__(self, rec, total_mass: float, path: dict | None = None):
+    def __init__(self, rec, total_mass: float, path: dict | None = None, run: tuple[float, float] | None = None):
         self.rec = rec
+        self.run = run  # the run from rest's (duration, period) in s, when known: its settle time is judged on it
         self.path = path or {}  # a spatial point's path columns (spatial_sweep.spatial_values)
         self.st = rec.steady  # None when the steady cycle is not computed
         self.ok = self.st is not None and self.st.status in CONVERGED
@@ -177,6 +184,12 @@ class Reading:
         period when only the run from rest is computed."""
         taus = (self.st.torque_amplitude or []) if self.st is not None else (self.rec.torque_amplitude_from_rest or [])
         return taus[joint - 1] if joint <= len(taus) else math.nan
+
+    @property
+    def settle_time(self) -> float:
+        """The settle time (s), NaN when the run from rest never settled (``unsettled``)."""
+        t = self.rec.settle_time
+        return math.nan if self.run is not None and unsettled(t, *self.run) else t
 
     def cost(self) -> float:
         speed = self.steady_speed if self.st is not None else self.rec.mean_speed_from_rest
@@ -281,7 +294,10 @@ COLUMNS: tuple[Column, ...] = (
     Column("cost_of_transport", "1", "the mean joint power over (m_total g |speed|)", lambda r: r.cost()),
     # The settle time belongs to the run from rest: none without one.
     Column("settle_time_s", "s", "the start of the first period from which every period's mean speed stays "
-           "within 1% of the limit cycle's (docs/model.md §8)", lambda r: _from_rest(r, r.rec.settle_time)),
+           "within 1% of the limit cycle's (docs/model.md §8); NaN when no period of the run from rest is (not "
+           "settled: the point's warnings say how far it got)", lambda r: _from_rest(r, r.settle_time)),
+    Column("last_period_speed_from_rest", "m/s", "the mean speed over the run from rest's last whole period (how "
+           "far it got: against steady_speed, the settling's evidence)", lambda r: r.rec.last_period_speed_from_rest),
     Column("mean_u2", "m/s", "the mean lateral speed u_2 on the steady cycle",
            lambda r: getattr(r.st, "mean_u2", math.nan) if r.ok else math.nan),  # (a spatial cycle has none)
     Column("peak_alpha_deg", "deg", "the largest |angle of attack| of the fluke on the steady cycle",
@@ -296,10 +312,15 @@ COLUMNS: tuple[Column, ...] = (
     Column("wall_time_s", "s", "the point's computing time", lambda r: r.rec.wall_time),
     Column("error", "", "why the point failed (empty when it did not)", lambda r: r.rec.error, kind="text"),
 )
+# A sweep row's warnings (robodolphin.evidence): filled from the row and its configuration's [warnings] thresholds
+# once the row is computed (so a stored row is judged by today's thresholds), the last column.
+WARNINGS = Column("warnings", "", "the point's warnings with their evidence, joined by ' | ' (not settled, "
+                  "implausible speed, power or tip speed, a joint amplitude below the minimum, an unstable gait; "
+                  "docs/model.md §8.3); empty: none", None, kind="text")
 # A spatial robot's rows add the path's columns (declared with their computation in robodolphin.spatial_sweep).
 SPATIAL_COLUMNS: tuple[Column, ...] = tuple(Column(name, unit, doc, (lambda r, name=name: r.path[name]))
                                             for name, unit, doc in _spatial_sweep.SPATIAL_COLUMNS)
-_BY_NAME = {c.name: c for c in COLUMNS + SPATIAL_COLUMNS}
+_BY_NAME = {c.name: c for c in COLUMNS + SPATIAL_COLUMNS + (WARNINGS,)}
 
 
 def columns(joints: int = 3, keys: Sequence[str] = (), spatial: bool = False) -> tuple[str, ...]:
@@ -314,7 +335,7 @@ def columns(joints: int = 3, keys: Sequence[str] = (), spatial: bool = False) ->
         The column names.
     """
     return (*(k for k in keys if k not in FLUKE_KEYS), *(n for c in COLUMNS for n in c.names(joints)),
-            *(c.name for c in (SPATIAL_COLUMNS if spatial else ())))
+            *(c.name for c in (SPATIAL_COLUMNS if spatial else ())), WARNINGS.name)
 
 
 def column(name: str) -> Column:
@@ -331,7 +352,7 @@ def column(name: str) -> Column:
 
 
 def row(rec, total_mass: float, joints: int, point: tuple[float, float] | None = None,
-        path: dict | None = None) -> dict:
+        path: dict | None = None, run: tuple[float, float] | None = None) -> dict:
     """The row of one point's record.
 
     Args:
@@ -340,11 +361,13 @@ def row(rec, total_mass: float, joints: int, point: tuple[float, float] | None =
         joints: N-1, the number of joints.
         point: The (k_amp, psi_deg) asked for: the row keeps them exactly (not radians round-tripped).
         path: A spatial point's path columns (``spatial_sweep.spatial_values``): they follow.
+        run: The run from rest's (duration, period) in s: a settle time at its end is NaN (not settled).
 
     Returns:
-        The row: one entry per column of ``columns(joints, spatial=path is not None)``, in that order.
+        The row: one entry per column of ``columns(joints, spatial=path is not None)``, in that order, the
+        ``warnings`` column left out (``robodolphin.evidence`` fills it: its thresholds are the configuration's).
     """
-    r = Reading(rec, total_mass, path)
+    r = Reading(rec, total_mass, path, run)
     out = {}
     for c in COLUMNS:
         if c.per_joint:

@@ -56,7 +56,7 @@ def _run_of(pt: dict) -> dict:
     """A study point's figures in report.json (the optimum runs)."""
     s = pt["summary"]
     return {"steady_speed": s["steady_speed"], "mean_speed_from_rest": s["mean_speed_from_rest"],
-            "torque_amplitude": point.torques(s, pt["robot"].links - 1), "mean_power_w": s["mean_power_w"],
+            "torque_amplitude_steady": point.torques(s, pt["robot"].links - 1), "mean_power_w": s["mean_power_w"],
             "cost_of_transport": s["cost_of_transport"]}
 
 
@@ -82,7 +82,18 @@ def baseline(ctx) -> dict:
                                                    size=(640, 360), progress=ctx.progress)["file"]
     ctx.data["baseline"] = bl
     return {"baseline": {**_run_of(bl), "settle_time_s": s["settle_time_s"],
-                         **{k: s[k] for k in ("mean_u2", "peak_alpha_deg", "fluke_amplitude_deg")}}}
+                         **{k: s[k] for k in ("mean_u2", "peak_alpha_deg", "fluke_amplitude_deg",
+                                              "last_period_speed_from_rest", "periods", "warnings")}}}
+
+
+def _settle_text(bl: dict) -> str:
+    """The settle time, or how far the run got when no period came within 1 % of the steady speed (NaN)."""
+    t = bl["settle_time_s"]
+    if t is not None and math.isfinite(t):
+        return fixed(t, 1)
+    reached = bl["last_period_speed_from_rest"] / bl["steady_speed"]
+    return (f"not within 1 % in {bl['periods']:g} periods (the last period at {reached:.3f} of the steady "
+            "speed)")
 
 
 def baseline_headline(s: dict) -> list[str]:
@@ -90,9 +101,9 @@ def baseline_headline(s: dict) -> list[str]:
     return [
         f"| baseline steady mean speed (m/s) | {P['baseline_steady_speed']} | {fixed(bl['steady_speed'], 4)} |",
         f"| baseline 60-period mean from rest (m/s) | not stated | {fixed(bl['mean_speed_from_rest'], 4)} |",
-        f"| baseline settle time (s) | about 20 | {fixed(bl['settle_time_s'], 1)} |",
+        f"| baseline settle time (s) | about 20 | {_settle_text(bl)} |",
         f"| baseline torque amplitudes tau1/tau2/tau3 (N m) | {fixed(P['torque_before'])} | "
-        f"{fixed(bl['torque_amplitude'])} |",
+        f"{fixed(bl['torque_amplitude_steady'])} |",
         f"| fluke amplitude b (deg) | not stated | {fixed(math.degrees(s['fluke_amplitude_b_rad']), 3)} |",
     ]
 
@@ -130,7 +141,7 @@ def ks1_headline(s: dict) -> list[str]:
         f"| k_s = 1 optimum speed (m/s) | {P['ks1_speed']} | {fixed(o1['speed'], 4)} (steady) |",
         f"| psi with negative speed at k_amp = 1 (deg) | {P['ks1_negative_psi']} | {neg} (steady); {neg_r} (from rest) |",
         f"| torque amplitudes at the k_s = 1 optimum (N m) | {fixed(P['torque_after'])} | "
-        f"{fixed(run1['torque_amplitude'])} |",
+        f"{fixed(run1['torque_amplitude_steady'])} |",
     ]
 
 
@@ -156,7 +167,7 @@ def ksmax_headline(s: dict) -> list[str]:
         f"({fixed(om['k_amp'])}, {fixed(om['psi_deg'], 2)} deg) |",
         f"| k_s = 0.5 pi / b optimum speed (m/s) | not stated | {fixed(om['speed'], 4)} |",
         f"| torque amplitudes at the k_s = 0.5 pi / b optimum (N m) | not stated | "
-        f"{fixed(s['ksmax_optimum_run']['torque_amplitude'])} |",
+        f"{fixed(s['ksmax_optimum_run']['torque_amplitude_steady'])} |",
     ]
 
 
@@ -213,7 +224,7 @@ def sensitivity_markdown(s: dict) -> list[str]:
             sens_sentence(s["sensitivity"]), "",
             "| value changed | to | steady speed (m/s) | torque amplitudes (N m) |",
             "|---|---|---|---|",
-            *[f"| `{r['key']}` | {r['value']:g} | {fixed(r['steady_speed'], 4)} | {fixed(r['torque_amplitude'])} |"
+            *[f"| `{r['key']}` | {r['value']:g} | {fixed(r['steady_speed'], 4)} | {fixed(r['torque_amplitude_steady'])} |"
               for r in s["sensitivity"]]]
 
 

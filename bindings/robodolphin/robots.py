@@ -15,8 +15,10 @@ its total length (0.68 m) and its total mass (7.8835 kg):
   there) and its area and C_N are the fluke's.  The tail's plate drag is
   lost: in the model the last link carries only the fluke force.
 
-Everything else (hydrodynamics, body wave, gait fit, integration) is the
-given configuration's (the paper preset by default).  ``toml_text``
+``like_robot`` applies the same rule to a configuration's own robot (its head,
+fluke, total length and mass kept; ``links-study --config``).  Everything else
+(hydrodynamics, body wave, gait fit, integration) is the given configuration's
+(the paper preset by default).  ``toml_text``
 writes a complete configuration with every per-link value on its own line and
 its unit in a comment; the file loads with ``--config`` unchanged.
 """
@@ -38,6 +40,7 @@ LIKES = ("paper",)
 
 # The body's per-link keys (the fields of the C++ RobotParams), in the schema's order.
 _BODY = tuple(k.key for k in schema.KEYS.values() if k.core == "body")
+BODY_KEYS = _BODY
 
 
 def check_links(links: Any) -> int:
@@ -47,12 +50,18 @@ def check_links(links: Any) -> int:
     return links
 
 
-def _paper_pieces() -> tuple[dict, list[dict], dict, dict]:
-    """The paper robot as (head, tail segments, fluke, C_N by role), each piece a dict of its per-link values."""
-    cfg = _config.default_config()
+def _pieces(cfg: dict) -> tuple[dict, list[dict], dict, list[float]]:
+    """A robot as (head, tail segments, fluke, the tail's C_N), each piece a dict of its per-link values."""
     r, cn = cfg["robot"], cfg["hydro"]["C_N"]
-    pieces = [{k: r[k][i] for k in _BODY} for i in range(len(r["mass"]))]
-    return pieces[0], pieces[1:-1], pieces[-1], {"head": cn[0], "tail": cn[1], "fluke": cn[-1]}
+    links = len(r["mass"])
+    cn = [float(cn)] * links if isinstance(cn, (int, float)) else list(cn)
+    pieces = [{k: r[k][i] for k in _BODY} for i in range(links)]
+    return pieces[0], pieces[1:-1], pieces[-1], [cn[0], *cn[1:-1], cn[-1]]
+
+
+def _paper_pieces() -> tuple[dict, list[dict], dict, list[float]]:
+    """The paper robot as (head, tail segments, fluke, C_N per link)."""
+    return _pieces(_config.default_config())
 
 
 def like_paper(links: int) -> dict[str, list[float]]:
@@ -69,17 +78,56 @@ def like_paper(links: int) -> dict[str, list[float]]:
     Returns:
         The per-link lists by key (``length``, ``mass``, ``inertia``, ..., ``C_N``).
     """
+    return _like(*_paper_pieces(), check_links(links))
+
+
+def like_robot(cfg: dict, links: int) -> dict[str, list[float]]:
+    """The ``[robot]`` arrays and ``hydro.C_N`` of the N-link robot like ``cfg``'s own (``links-study --config``).
+
+    The same rule as ``like_paper`` on the configuration's robot: its head and fluke kept, its tail (links
+    2..N'-1, unequal segments allowed) cut into N - 2 equal segments of the same total length, mass and
+    plate area; each segment's inertia is k m L^2 with the tail's k = sum I_i / sum m_i L_i^2 (a tail of
+    equal segments: the paper rule's scaled copy), its mass and hydrodynamic centres the tail's
+    mass- and area-weighted means, its C_N the tail's length-weighted mean.  Total length and mass are
+    kept.
+
+    Args:
+        cfg: The configuration whose robot is the model.
+        links: The number of links, 2 to 12.
+
+    Returns:
+        The per-link lists by key.
+
+    Raises:
+        ConfigError: ``links`` is out of range, or the robot has no tail to cut (2 links) and N > 2.
+    """
     n = check_links(links)
-    head, tail, fluke, cn = _paper_pieces()
-    if n >= 3:
-        seg = tail[0]
-        if any(t != seg for t in tail):  # pragma: no cover - the paper's tail segments are equal
-            raise ValueError("the --like paper rule needs equal tail segments")
+    head, tail, fluke, cn = _pieces(cfg)
+    if not tail and n > 2:
+        raise _config.ConfigError(f"links-study --config: the configuration's robot has 2 links (no tail segment to "
+                                  f"cut into the {n}-link chain's {n - 2}); give a robot of at least 3 links")
+    return _like(head, tail, fluke, cn, n)
+
+
+def _like(head: dict, tail: list[dict], fluke: dict, cn: list[float], n: int) -> dict[str, list[float]]:
+    """The rule of ``like_paper``/``like_robot`` on given pieces (C_N per link of the model robot)."""
+    cn_head, cn_tail, cn_fluke = cn[0], cn[1:-1], cn[-1]
+    if n >= 3 and all(t == tail[0] for t in tail) and len(set(cn_tail)) == 1:
+        seg = tail[0]  # equal segments (the paper's): each new one a scaled copy
         s = len(tail) / (n - 2)
         part = dict(seg, mass=seg["mass"] * s, length=seg["length"] * s, area=seg["area"] * s,
                     inertia=seg["inertia"] * s ** 3)
         chain = [head] + [part] * (n - 2) + [fluke]
-        c_n = [cn["head"]] + [cn["tail"]] * (n - 2) + [cn["fluke"]]
+        c_n = [cn_head] + [cn_tail[0]] * (n - 2) + [cn_fluke]
+    elif n >= 3:
+        m, length, area = (sum(t[k] for t in tail) for k in ("mass", "length", "area"))
+        k_shape = sum(t["inertia"] for t in tail) / sum(t["mass"] * t["length"] ** 2 for t in tail)
+        ms, ls = m / (n - 2), length / (n - 2)
+        part = {"mass": ms, "length": ls, "area": area / (n - 2), "inertia": k_shape * ms * ls ** 2,
+                "mass_centre": sum(t["mass"] * t["mass_centre"] for t in tail) / m,
+                "hydro_centre": sum(t["area"] * t["hydro_centre"] for t in tail) / area}
+        chain = [head] + [part] * (n - 2) + [fluke]
+        c_n = [cn_head] + [sum(t["length"] * c for t, c in zip(tail, cn_tail)) / length] * (n - 2) + [cn_fluke]
     else:
         # One rigid link from J1: the tail segments, then the fluke.
         pieces, x0, xs = tail + [fluke], 0.0, []
@@ -92,7 +140,7 @@ def like_paper(links: int) -> dict[str, list[float]]:
         h = (x0 - fluke["length"] + fluke["hydro_centre"] * fluke["length"]) / x0
         chain = [head, {"mass": m, "length": x0, "inertia": inertia, "area": fluke["area"],
                         "mass_centre": g / x0, "hydro_centre": h}]
-        c_n = [cn["head"], cn["fluke"]]
+        c_n = [cn_head, cn_fluke]
     out = {k: [float(p[k]) for p in chain] for k in _BODY}
     out["C_N"] = [float(v) for v in c_n]
     return out
@@ -102,10 +150,12 @@ def config_like(cfg: dict | None, links: int, like: str = "paper", axes=None) ->
     """A configuration with an N-link robot made by a rule (what ``robodolphin init`` writes).
 
     Args:
-        cfg: The configuration whose other sections are kept (hydro, wave, gait, sim); default the
-            paper preset.
+        cfg: The configuration whose other sections are kept (hydro, wave, gait, sim, and every other
+            key of hydro but C_N); default the paper preset.  Its ``[robot]`` is replaced: with
+            ``like="paper"`` by the paper robot's N-link chain, whatever robot ``cfg`` holds.
         links: The number of links, 2 to 12.
-        like: The rule: ``paper`` (the only one; see ``like_paper``).
+        like: The rule: ``paper`` (the paper's head, fluke, length and mass; ``like_paper``) or
+            ``robot`` (``cfg``'s own head, fluke, total length and mass; ``like_robot``).
         axes: The joint axes of a spatial robot (``"pitch,yaw,pitch"`` or a list, one per joint from
             the head, docs/model.md §15); None: the planar chain.
 
@@ -116,10 +166,10 @@ def config_like(cfg: dict | None, links: int, like: str = "paper", axes=None) ->
     Raises:
         ConfigError: ``links`` or ``like`` is out of range.
     """
-    if like not in LIKES:
+    if like not in (*LIKES, "robot"):
         raise _config.ConfigError(f"--like must be one of {', '.join(LIKES)}, got {like!r}")
     out = _config.default_config() if cfg is None else {k: dict(v) for k, v in cfg.items()}
-    values = like_paper(links)
+    values = like_paper(links) if like == "paper" else like_robot(out, links)
     for k in _BODY:
         out["robot"][k] = values[k]
     out["hydro"]["C_N"] = values["C_N"]

@@ -33,6 +33,20 @@ SERIES_UNITS = {
 }
 
 
+# Summary keys renamed so that one name has one meaning (issue 24): the old name raises a KeyError naming the new.
+RENAMED = {"torque_amplitude": "torque_amplitude_from_rest"}
+
+
+class Summary(dict):
+    """A run's summary: a dict whose renamed keys (``RENAMED``) raise a KeyError that names the new key."""
+
+    def __missing__(self, key):
+        if key in RENAMED:
+            raise KeyError(f"{key!r} was renamed {RENAMED[key]!r} (over the last period of the run from rest; the "
+                           "steady cycle's amplitudes are study_point's tau1_amplitude.. and torque_amplitude_steady)")
+        raise KeyError(key)
+
+
 @dataclasses.dataclass
 class SimulationResult:
     """Time series at the sample times plus the run's summary.
@@ -54,8 +68,9 @@ class SimulationResult:
             ``electrical_power``, ``copper_loss``, ``friction_loss`` (S,) (W) and ``energy`` (S, 5)
             (J from the start: electrical, copper, friction and gear, joint work, loads' work).
         summary: The run's figures: ``mean_speed`` (m/s, the distance swum over the duration), ``period_mean_speed``
-            (m/s, one per period), ``torque_amplitude`` (N m, one per joint, over the last period
-            from rest), ``mean_power`` (W), ``settle_time`` (s), ``rhs_evals``, ``steps``,
+            (m/s, one per period), ``torque_amplitude_from_rest`` (N m, one per joint, half
+            peak-to-peak over the last period of the run from rest; the old name ``torque_amplitude`` raises a
+            KeyError naming it), ``mean_power`` (W), ``settle_time`` (s), ``rhs_evals``, ``steps``,
             ``stall_switches``, ``wall_time`` (s), ``period`` and ``duration`` (s); tracking runs add
             ``tracking``, the last period's figures (``_core.TrackingFigures`` fields, rad, A, W; None
             when the samples do not span it).
@@ -134,35 +149,49 @@ class SimulationResult:
         return files
 
     def flat_columns(self):
-        """The series as flat CSV columns: their names and their arrays.
+        """The series as flat CSV columns: their names, each with its unit as a suffix, and their arrays.
 
         Returns:
-            ``(names, arrays)``: t, x, y, theta1.., u1.., their rates (``u1dot``..), tau1.., the x and y
-            of the nose, O1, the fluke tip JN and the fluke's hydrodynamic centre HN, then alpha (rad),
-            branch, power, kinetic_energy, load_power, drag_power; each array (S,).
+            ``(names, arrays)``: ``t_s``, ``x_m``, ``y_m``, ``theta1_rad``.., ``u1_m_s``, ``u2_m_s``,
+            ``u3_rad_s``.., their rates (``u1dot_m_s2``, ``u3dot_rad_s2``..), ``tau1_n_m``.. (joint k's
+            torque, joint k between links k and k+1), the x and y (m) of the nose, O1, the fluke tip JN and
+            the fluke's hydrodynamic centre HN (``JN_x_m``, ...), the fluke's hydrodynamic force
+            (``fluke_force_x_n``, ``fluke_force_y_n``, in N), then ``alpha_rad`` (the fluke's angle of
+            attack), ``branch`` (0 lift, 1 plate, 2 sliding), ``power_w``, ``kinetic_energy_j``,
+            ``load_power_w``, ``drag_power_w``; each array (S,).  A spatial chain's: ``x_m, y_m, z_m``, the
+            head's quaternion ``qw, qx, qy, qz`` (1), ``theta2_rad``.., ``v1_m_s``.., ``w1_rad_s``..,
+            ``thetadot2_rad_s``.., and x, y, z of each point.  Every position of every point is in series.npz.
         """
         s = self.series
         spatial = s["positions"].shape[-1] == 3
         n = s["tau"].shape[1] + 1
-        cols, data = ["t"], [s["t"]]
+        cols, data = ["t_s"], [s["t"]]
         if spatial:  # a spatial chain (docs/model.md §14.1): O1, the head's quaternion, the joints
-            qn = ["x", "y", "z", "qw", "qx", "qy", "qz"] + [f"theta{i}" for i in range(2, n + 1)]
-            un = ["v1", "v2", "v3", "w1", "w2", "w3"] + [f"thetadot{i}" for i in range(2, n + 1)]
+            qn = ["x_m", "y_m", "z_m", "qw", "qx", "qy", "qz"] + [f"theta{i}_rad" for i in range(2, n + 1)]
+            un = (["v1_m_s", "v2_m_s", "v3_m_s", "w1_rad_s", "w2_rad_s", "w3_rad_s"]
+                  + [f"thetadot{i}_rad_s" for i in range(2, n + 1)])
         else:
-            qn = ["x", "y"] + [f"theta{i}" for i in range(1, n + 1)]
-            un = ["u1", "u2"] + [f"u{i + 2}" for i in range(1, n + 1)]
-        for names, key in ((qn, "q"), (un, "u"), ([f"{c}dot" for c in un], "udot")):
+            qn = ["x_m", "y_m"] + [f"theta{i}_rad" for i in range(1, n + 1)]
+            un = ["u1_m_s", "u2_m_s"] + [f"u{i + 2}_rad_s" for i in range(1, n + 1)]
+        rates = [c.replace("_m_s", "dot_m_s2", 1) if c.endswith("_m_s") else c.replace("_rad_s", "dot_rad_s2", 1)
+                 for c in un]
+        for names, key in ((qn, "q"), (un, "u"), (rates, "udot")):
             cols += names
             data += list(s[key].T)
-        cols += [f"tau{k}" for k in range(1, n)]
+        cols += [f"tau{k}_n_m" for k in range(1, n)]
         data += list(s["tau"].T)
         for name in ("nose", "O1", f"J{n}", f"H{n}"):
             k = self.point_names.index(name)
             for c, axis in enumerate("xyz"[: s["positions"].shape[-1]]):
-                cols.append(f"{name}_{axis}")
+                cols.append(f"{name}_{axis}_m")
                 data.append(s["positions"][:, k, c])
-        for key in ("alpha", "branch", "power", "kinetic_energy", "load_power", "drag_power"):
-            cols.append(key)
+        for c, axis in enumerate("xyz"[: s["link_force"].shape[-1]]):
+            cols.append(f"fluke_force_{axis}_n")
+            data.append(s["link_force"][:, -1, c])
+        for key, name in (("alpha", "alpha_rad"), ("branch", "branch"), ("power", "power_w"),
+                          ("kinetic_energy", "kinetic_energy_j"), ("load_power", "load_power_w"),
+                          ("drag_power", "drag_power_w")):
+            cols.append(name)
             data.append(s[key])
         return cols, data
 
@@ -287,7 +316,7 @@ def simulate(
     raw = _core.simulate(robot, core_gait, **kwargs)
     # The names of the series and of the summary are the bound SimResult's (one list, bindings/).
     series = {k: getattr(raw, k) for k in _core.SimResult.SERIES}
-    summary = {k: getattr(raw, k) for k in _core.SimResult.SUMMARY}
+    summary = Summary((RENAMED.get(k, k), getattr(raw, k)) for k in _core.SimResult.SUMMARY)
     if raw.dim == 3:  # a spatial chain: each link's rotation, the 3D track, heading, pitch and roll
         series.update({k: getattr(raw, k) for k in _core.SimResult.SPATIAL_SERIES})
         series["quaternion"] = _spatial.quaternions(series["rotation"])  # every link's frame, every sample

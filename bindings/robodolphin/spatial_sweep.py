@@ -50,6 +50,7 @@ class SpatialRecord:
     psi: float
     fluke_amplitude: float = 0.0
     mean_speed_from_rest: float = math.nan
+    last_period_speed_from_rest: float = math.nan
     torque_amplitude_from_rest: list = field(default_factory=list)
     settle_time: float = 0.0
     steady: object = None
@@ -147,6 +148,7 @@ def evaluate(robot: "_core.SpatialRobot", base_gait: "_core.FourierGait", k_amp:
                     rec.mean_speed_from_rest, rec.torque_amplitude_from_rest = r.mean_speed, list(r.torque_amplitude)
                     rec.settle_time, rec.heading_change_from_rest = r.settle_time, r.heading_change
                     speeds, period, guess = list(r.period_mean_speed), r.period, list(r.y_end)
+                    rec.last_period_speed_from_rest = speeds[-1] if speeds else math.nan
                 if options.steady:
                     st = _core.steady_state(robot, g, guess=guess, jacobian=J if warm else None, **steady_kw)
                     rec.steady = st

@@ -21,6 +21,7 @@ import numpy as np
 from . import _core
 from . import config as _config
 from . import evaluate
+from . import evidence
 from . import point
 from . import spatial as _spatial
 from . import schema
@@ -89,8 +90,9 @@ def study_point(cfg: dict, k_amp: float, psi_deg: float, periods: float | None =
         A dict: ``summary`` (the point's row, ``point.columns``: ``steady_speed``,
         ``mean_speed_from_rest``, ``tau1_amplitude``.. on the steady cycle, ``mean_power_w``,
         ``cost_of_transport``, ``settle_time_s``, ``status``, ...; and of the recorded run from rest
-        ``periods``, ``period_s``, ``period_mean_speed``, ``torque_amplitude_from_rest_last_period``,
-        ``rhs_evals``, ``stall_switches``), ``result`` (the run from rest, a ``SimulationResult``),
+        ``periods``, ``period_s``, ``period_mean_speed``, ``torque_amplitude_from_rest`` (N m, per joint),
+        ``rhs_evals``, ``stall_switches``; ``warnings``, a list of the point's warnings with their evidence,
+        ``robodolphin.evidence``), ``result`` (the run from rest, a ``SimulationResult``),
         ``cycle`` (one period on the steady cycle, or None when no steady state was found),
         ``record`` (the ``_core.SweepRecord``), ``robot``, ``gait`` and ``steady_z`` (the steady
         solver's z, or None).
@@ -108,20 +110,24 @@ def study_point(cfg: dict, k_amp: float, psi_deg: float, periods: float | None =
     fluke = _config.fluke_modification(cfg)
     rec = _core.sweep(robot, _config.core_gait(_config.base_gait(cfg)), np.array([float(k_amp)]),
                       fluke.psi_rad(np.array([float(psi_deg)])), point_options(cfg, n, spp))[0]
-    row = point.row(rec, robot.total_mass, robot.links - 1, (k_amp, psi_deg))
+    row = point.row(rec, robot.total_mass, robot.links - 1, (k_amp, psi_deg),
+                    run=(res.summary["duration"], res.summary["period"]))
     cycle = None
     if rec.steady is not None and rec.steady.status in point.CONVERGED:
         cycle = simulate(cfg, robot=robot, gait=g, periods=1, samples_per_period=cycle_samples,
                          y0=[0.0, 0.0, *rec.steady.z])
-    summary = {
-        **row,
+    rest = {
         "periods": res.summary["duration"] / res.summary["period"],
         "period_s": res.summary["period"],
         "period_mean_speed": res.summary["period_mean_speed"],
-        "torque_amplitude_from_rest_last_period": res.summary["torque_amplitude"],
+        # The steady cycle's (tau1_amplitude.. as a list) and the run from rest's last period's: one name each.
+        "torque_amplitude_steady": point.torques(row, robot.links - 1),
+        "torque_amplitude_from_rest": res.summary["torque_amplitude_from_rest"],
         "rhs_evals": res.summary["rhs_evals"],
         "stall_switches": res.summary["stall_switches"],
     }
+    # The row's columns, its warnings (the last column of a sweep row; here a list), then the run's figures.
+    summary = {**row, "warnings": _warnings(cfg, n, {**row, **rest}, g, res), **rest}
     if rec.steady is not None and rec.steady.message:
         # Why there is no cycle: a failure's reason, or the evidence of a motion that never settles (§8.2).
         summary["steady_message"] = rec.steady.message
@@ -133,6 +139,12 @@ def study_point(cfg: dict, k_amp: float, psi_deg: float, periods: float | None =
     steady_z = list(rec.steady.z) if cycle is not None else None
     return {"summary": summary, "result": res, "cycle": cycle, "record": rec, "gait": g, "robot": robot,
             "steady_z": steady_z}
+
+
+def _warnings(cfg: dict, periods: float, summary: dict, g, res) -> list[str]:
+    """A study point's warnings (``robodolphin.evidence``), with its commanded gait's joint amplitudes."""
+    return evidence.point_warnings(summary, evidence.limits(cfg, periods),
+                                   joint_amplitude_deg=[math.degrees(float(a)) for a in g.amplitudes()])
 
 
 def _fluke_amplitude_deg(cg, grid: int = 2000) -> float:
@@ -159,12 +171,14 @@ def _spatial_point(cfg, robot, g, res, k_amp: float, psi_deg: float, cycle_sampl
         "steady_speed": speed, "mean_speed_from_rest": res.summary["mean_speed"],
         **{f"tau{j + 1}_amplitude": float(torques[j]) for j in range(joints)},
         "mean_power_w": power, "cost_of_transport": point.cost_of_transport(power, robot.total_mass, speed),
-        "settle_time_s": (_core.settle_time(res.summary["period_mean_speed"], res.summary["period"], 0.0, speed)
-                          if ok else res.summary["settle_time"]),
+        "settle_time_s": _spatial_settle(res, speed if ok else None),
+        "last_period_speed_from_rest": (res.summary["period_mean_speed"][-1] if len(res.summary["period_mean_speed"])
+                                        else math.nan),
         "peak_alpha_deg": math.degrees(st.peak_alpha) if ok else math.nan, "status": st.status,
         "newton_iterations": st.iterations, "wall_time_s": res.summary["wall_time"], "error": "",
         "joint_axes": list(robot.joint_axes), "periods": res.summary["duration"] / res.summary["period"],
-        "torque_amplitude_from_rest_last_period": res.summary["torque_amplitude"],
+        "torque_amplitude_steady": [float(t) for t in torques],
+        "torque_amplitude_from_rest": res.summary["torque_amplitude_from_rest"],
         "steady_path_speed": st.path_speed, "steady_heading_change_deg_per_period": math.degrees(st.heading_change),
         "steady_displacement_per_period_m": st.displacement, "steady_climb_per_period_m": st.climb,
         "steady_pitch_deg": math.degrees(st.z[0]), "steady_roll_deg": math.degrees(st.z[1]),
@@ -185,9 +199,17 @@ def _spatial_point(cfg, robot, g, res, k_amp: float, psi_deg: float, cycle_sampl
     for key in ("straight", "turn_radius_m", "turn_radius_body_lengths", "turn_rate_deg_s", "speed_along_path_m_s",
                 "climb_rate_m_s", "mean_bank_deg", "mean_pitch_deg"):
         summary[f"steady_{key}"] = tf[key]
+    summary["warnings"] = _warnings(cfg, summary["periods"], summary, g, res)
     if st.message:
         summary["steady_message"] = st.message
     return {"summary": summary, "result": res, "cycle": cycle, "gait": g, "robot": robot}
+
+
+def _spatial_settle(res, speed: float | None) -> float:
+    """A spatial run's settle time against its steady speed (or its own last period's without one); NaN unsettled."""
+    s = res.summary
+    t = _core.settle_time(s["period_mean_speed"], s["period"], 0.0, speed) if speed is not None else s["settle_time"]
+    return math.nan if point.unsettled(t, s["duration"], s["period"]) else t
 
 
 def _turn_summary(st, period: float, body_length: float, ok: bool) -> dict:
@@ -350,7 +372,7 @@ def reference_gaits(cfg: dict) -> list[dict]:
     rows = evaluate.rows_at(cfg, [(k, p) for _, k, p in PAPER_GAITS], settings)
     joints = len(cfg["robot"]["mass"]) - 1
     return [{"label": label, "k_amp": k, "psi_deg": p, "steady_speed": r["steady_speed"],
-             "cost_of_transport": r["cost_of_transport"], "torque_amplitude": point.torques(r, joints)}
+             "cost_of_transport": r["cost_of_transport"], "torque_amplitude_steady": point.torques(r, joints)}
             for (label, k, p), r in zip(PAPER_GAITS, rows)]
 
 
@@ -365,5 +387,5 @@ def sensitivity(cfg: dict) -> list[dict]:
             st = _core.steady_state(_config.robot(c), _config.core_gait(_config.gait(c, 1.0, 0.0)),
                                     integrator=steady_integrator(c))
             rows.append({"key": key, "value": v, "steady_speed": st.mean_speed,
-                         "torque_amplitude": st.torque_amplitude, "status": st.status})
+                         "torque_amplitude_steady": st.torque_amplitude, "status": st.status})
     return rows

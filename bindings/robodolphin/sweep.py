@@ -21,10 +21,12 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import json
 from typing import Sequence
 
 from . import _core
 from . import evaluate
+from . import evidence
 from . import export
 from . import plan as _plan
 from . import request
@@ -200,11 +202,25 @@ def run_sweep(
         raise
     finally:
         bar.close()
+        _judge(results, p)
         if store is not None:
             _export(store, results, p, cfg, meta_extra, grid_axes, stats, failure)
         elif stats is not None:
             stats["finished"] = sum(r is not None for r in results)
     return results  # every entry is a row: an interruption raised above
+
+
+def _judge(results: list, p: _plan.Plan) -> None:
+    """Each row's ``warnings`` column from its group's configuration (``robodolphin.evidence``), in place: a row
+    resumed from the store is judged by today's ``[warnings]`` thresholds (they are not part of its identity)."""
+    lims: dict[int, evidence.Limits] = {}
+    for i, r in enumerate(results):
+        if r is None:
+            continue
+        g = p.group[i]
+        if g not in lims:
+            lims[g] = evidence.limits(json.loads(p.groups[g].config), p.settings.from_rest_periods)
+        r["warnings"] = evidence.point_text(r, lims[g])
 
 
 def _run(p: _plan.Plan, tasks, finished, jobs: int, backend: str, scheduler: str | None) -> None:

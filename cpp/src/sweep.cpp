@@ -92,6 +92,7 @@ std::vector<SweepRecord> sweep(const Robot& robot, const FourierGait& base, cons
             const SimResult r = simulate(robot, g, so);
             rec.mean_speed_from_rest = r.mean_speed;
             rec.torque_amplitude_from_rest = r.torque_amplitude;
+            if (!r.period_mean_speed.empty()) rec.last_period_speed_from_rest = r.period_mean_speed.back();
             rec.settle_time = r.settle_time;
             period_speeds = r.period_mean_speed;
             period = r.period;

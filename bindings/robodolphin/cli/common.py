@@ -49,12 +49,25 @@ def add_common(p: argparse.ArgumentParser, out_required: bool = False) -> None:
     p.add_argument("--json", action="store_true", help="print the summary as JSON on stdout")
 
 
-def add_ranges(p: argparse.ArgumentParser, k_default: str | None, psi_default: str) -> None:
+# What each objective maximizes (--objective's help names every choice).
+OBJECTIVE_HELP = {
+    "steady": "the steady (limit-cycle) speed, m/s",
+    "from-rest": "the mean speed over the run from rest (sim.periods), m/s",
+    "cost-of-transport": "the least cost of transport, mean joint power / (m g speed), of forward swimming",
+    "speed-per-power": "steady speed per mean joint power, m/s per W",
+    "turn-radius": "the tightest steady turn (a spatial robot), m",
+    "turn-rate": "the fastest steady turn (a spatial robot), deg/s",
+}
+
+
+def add_ranges(p: argparse.ArgumentParser, k_default: str | None, psi_default: str, why: str = "") -> None:
+    """The grid's options; ``why`` says why the default grid is the size it is (the --psi-deg help)."""
     if k_default is not None:
         p.add_argument("--k-amp", metavar="START:STOP:COUNT", default=None,
                        help=f"k_amp values, inclusive (default {k_default} unless --vary is given)")
     p.add_argument("--psi-deg", metavar="START:STOP:COUNT", default=None,
-                   help=f"psi values in degrees, inclusive (default {psi_default} unless --vary is given)")
+                   help=f"psi values in degrees, inclusive (default {psi_default} unless --vary is given)"
+                        + (f"; {why}" if why else ""))
     p.set_defaults(k_default=k_default, psi_default=psi_default)
     p.add_argument("--vary", metavar="KEY=START:STOP:COUNT", action="append", default=[],
                    help="sweep any numeric configuration key, e.g. hydro.alpha_stall_deg=12:18:7, "
@@ -62,7 +75,8 @@ def add_ranges(p: argparse.ArgumentParser, k_default: str | None, psi_default: s
                         "(0-based index into per-link/per-joint lists; repeatable; the first varies slowest; "
                         "`robodolphin keys` lists the keys)")
     p.add_argument("--objective", choices=OBJECTIVES, default="steady",
-                   help="speed to maximize: steady (limit cycle) or from-rest (n-period average)")
+                   help="what to optimize: " + "; ".join(f"{k}: {OBJECTIVE_HELP[k]}" for k in OBJECTIVES)
+                        + " (default steady)")
     p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="threads (or Dask workers)")
     p.add_argument("--backend", choices=("threads", "dask"), default="threads",
                    help="threads in this process, or Dask workers (a LocalCluster without --scheduler)")

@@ -6,7 +6,7 @@ import fnmatch
 
 from .. import config as _config
 from .. import schema
-from .common import emit
+from .common import emit, parser
 
 
 def matching(pattern: str | None) -> list[schema.Key]:
@@ -40,10 +40,11 @@ def cmd_keys(args, argv) -> int:
 
 
 def add_parsers(sub) -> None:
-    p = sub.add_parser("keys", help="list the configuration keys: kind, unit, default, valid range, what each is",
-                       description="Every configuration key (what --set, --vary and --config files take), from "
-                                   "the one schema (robodolphin.schema): its kind, unit, default, valid range and "
-                                   "doc. Give a section (hydro), a glob (hydro.C_*) or a word (stall) to list fewer.")
+    p = parser(sub, "keys", "list the configuration keys: kind, unit, default, valid range, what each is",
+               "nothing (the keys are printed; --json prints them as data).",
+               description="Every configuration key (what --set, --vary and --config files take), from "
+                           "the one schema (robodolphin.schema): its kind, unit, default, valid range and "
+                           "doc. Give a section (hydro), a glob (hydro.C_*) or a word (stall) to list fewer.")
     p.add_argument("pattern", nargs="?", default=None, metavar="PATTERN",
                    help="a section, a glob of section.key or a word of the name or doc (default: every key)")
     p.add_argument("--json", action="store_true", help="print the keys as JSON on stdout")

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import argparse
 import os
 
 from .. import animate as _animate
 from .. import config as _config
-from .common import Interrupted, emit, k_psi, load, prepare_file
+from .common import HelpFormatter, Interrupted, emit, k_psi, load, prepare_file
 
 
 def cmd_animate(args, argv) -> int:
@@ -48,7 +47,7 @@ def cmd_animate(args, argv) -> int:
 def add_parsers(sub) -> None:
     p = sub.add_parser(
         "animate", help="the swimming robot as an MP4 or GIF",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+        formatter_class=HelpFormatter,  # the defaults shown, none where there is none
         description="Draw the robot to scale (body outline from robot.length and robot.height, the fluke as a "
         "foil), the head track, the fluke force as an arrow coloured by regime (lift, flat plate, sliding "
         "on the stall boundary) and a time / speed / period overlay, and write the frames as MP4 "

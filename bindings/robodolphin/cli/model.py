@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from .. import config as _config
-from .common import prepare_dir
+from .common import parser, prepare_dir
 
 
 def cmd_derive(args, argv) -> int:
@@ -24,7 +24,14 @@ def cmd_derive(args, argv) -> int:
 def add_parsers(sub) -> None:
     from ..derive import cli as derive_cli
 
-    p = sub.add_parser("derive", help="derive and emit the equations for N links (spatial with --axes)")
+    p = parser(sub, "derive", "derive and emit the equations for N links (spatial with --axes)",
+               "into --out DIR: linksN.hpp and linksN.cpp (the generated C++ equations of motion: mass matrix, "
+               "forcing, velocities, positions, each with its DO-NOT-EDIT banner) and manifest.json (the "
+               "definition's hash, the operation counts after common-subexpression elimination, the time); a "
+               "spatial chain's files are named by its axes.",
+               description="Derive the equations of motion of an N-link chain symbolically (SymPy, Kane's method; "
+                           "docs/model.md §3) and emit them as C++ (generated/ holds the package's 2-, 3- and "
+                           "4-link models; other link counts are built and cached on first use).")
     derive_cli.add_arguments(p)
     p.add_argument("--config", help=argparse.SUPPRESS)
     p.add_argument("--set", action="append", default=[], help=argparse.SUPPRESS)

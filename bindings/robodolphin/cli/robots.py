@@ -14,7 +14,7 @@ from .. import robots
 from ..derive.definition import MAX_LINKS, MIN_LINKS
 from ..provenance import provenance
 from ..writers import write_csv, write_json
-from .common import add_common, emit, load, out_dir, prepare_file
+from .common import add_common, emit, load, out_dir, parser, prepare_file
 
 
 def cmd_init(args, argv) -> int:
@@ -93,10 +93,12 @@ def cmd_links_study(args, argv) -> int:
         write_csv(os.path.join(out, "links_study.csv"), links_study.COLUMNS, links_study.table_rows(rows))
         figures.save(figures.links_study(rows), os.path.join(out, "links_study.png"))
         write_json(os.path.join(out, "links_study.json"), {"rows": rows, "enough_links": enough,
+                                                           "robot": links_study.robot_text(cfg),
                                                            "tolerance": links_study.TOLERANCE,
                                                            "provenance": provenance(cfg, argv)})
-    s = {"rows": rows, "enough_links": enough, "tolerance": links_study.TOLERANCE}
-    lines = [f"links-study: k_amp={args.k_amp:g} psi={args.psi_deg:g} deg, chains like the paper robot"]
+    like = links_study.robot_text(cfg)
+    s = {"rows": rows, "enough_links": enough, "tolerance": links_study.TOLERANCE, "robot": like}
+    lines = [f"links-study: k_amp={args.k_amp:g} psi={args.psi_deg:g} deg, chains like {like}"]
     lines += ["   N  steady m/s  ratio   power W   CoT     tau1 N m  tau(N-1) N m  tail wave-fit residual mm"]
     lines += [f"  {r['links']:2d}  {r['steady_speed']:10.5f}  {r['speed_ratio']:.4f}  {r['mean_power_w']:7.3f}  "
               f"{r['cost_of_transport']:.4f}  {r['tau1_amplitude']:8.4f}  {r['fluke_joint_torque_amplitude']:12.4f}  "
@@ -128,14 +130,22 @@ def cmd_export_mjcf(args, argv) -> int:
 
 
 def add_parsers(sub) -> None:
-    p = sub.add_parser("export-mjcf", help="write the robot's links, joints and inertias as MuJoCo XML (MJCF)")
+    p = parser(sub, "export-mjcf", "write the robot's links, joints and inertias as MuJoCo XML (MJCF)",
+               "FILE (--out): the MJCF XML of the chain (bodies, hinge joints, masses and inertias; no fluid loads).",
+               description="Write a spatial robot's chain (robot.joint_axes) as MuJoCo XML: one body per link with its "
+                           "mass and inertia, one hinge per joint on its axis. The loads stay in robodolphin.")
     p.add_argument("--config", metavar="F", help="TOML configuration of a spatial robot (robot.joint_axes)")
     p.add_argument("--set", metavar="KEY=VALUE", action="append", default=[], help="override a value (repeatable)")
     p.add_argument("--out", metavar="FILE", required=True, help="the XML file to write, e.g. robot.xml")
     p.add_argument("--json", action="store_true", help="print the summary as JSON on stdout")
     p.set_defaults(func=cmd_export_mjcf)
 
-    p = sub.add_parser("init", help="write a complete, commented configuration for an N-link robot")
+    p = parser(sub, "init", "write a complete, commented configuration for an N-link robot",
+               "FILE (--out): a TOML configuration with every key, each per-link value on its own line with its "
+               "unit in a comment; it loads with --config unchanged.",
+               description="Write a complete configuration for an N-link robot made by a rule (--like paper: the "
+                           "paper's head and fluke, its total length 0.68 m and mass 7.88 kg, the tail cut into "
+                           "N - 2 equal segments; robodolphin.robots), to edit into your own robot.")
     p.add_argument("--links", type=int, required=True, help=f"number of links N ({MIN_LINKS}..{MAX_LINKS})")
     p.add_argument("--like", choices=robots.LIKES, default="paper",
                    help="keep this robot's head, total length and mass (default: paper)")
@@ -147,14 +157,24 @@ def add_parsers(sub) -> None:
     p.add_argument("--json", action="store_true", help="print the summary as JSON on stdout")
     p.set_defaults(func=cmd_init)
 
-    p = sub.add_parser("models", help="the compiled models: list the cache, build one, clean the cache")
+    p = parser(sub, "models", "the compiled models: list the cache, build one, clean the cache",
+               "build: the model's shared library and its sources in the model cache (ROBODOLPHIN_CACHE_DIR, "
+               "`models list` shows where); clean removes them; list writes nothing.",
+               description="The equations of motion of each link count: 2, 3 and 4 links are compiled into the "
+                           "package, others are derived, compiled and cached on first use (robodolphin.models).")
     p.add_argument("action", choices=("list", "build", "clean"), help="list | build --links N | clean")
     p.add_argument("--links", type=int, default=None, help="build: the link count")
     p.add_argument("--force", action="store_true", help="build: rebuild even when cached")
     p.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
     p.set_defaults(func=cmd_models)
 
-    p = sub.add_parser("links-study", help="the same body wave on chains of N links (beyond the paper)")
+    p = parser(sub, "links-study", "the same body wave on chains of N links (beyond the paper)",
+               "with --out DIR: links_study.csv (one row per N), links_study.json (the rows, the answer, the robot "
+               "used, provenance), links_study.png.",
+               description="How many joints does the robot need? Each N-link chain is made from the robot of the "
+                           "configuration (the paper's without --config; with --config, the file's: its head, "
+                           "fluke, total length and mass kept, its tail cut into N - 2 equal segments), fitted "
+                           "to the same body wave and simulated; the output names the robot used.")
     add_common(p)
     p.add_argument("--links", metavar="START:STOP", default="2:10",
                    help="link counts, inclusive (default 2:10), or a list like 2,4,8")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 import time
 
@@ -9,6 +10,7 @@ from .. import actuators
 from .. import config as _config
 from .. import schema
 from .. import body
+from .. import evidence
 from .. import figures
 from .. import point
 from .. import study
@@ -35,6 +37,7 @@ def cmd_simulate(args, argv) -> int:
     except KeyboardInterrupt:
         raise Interrupted("interrupted; nothing was written" + (f" to {out}" if out else "")) from None
     s = pt["summary"]
+    evidence.emit(s["warnings"])  # on stderr; the summary (--json, summary.json) carries them too
     if out and "joint_axes" in s:  # a spatial robot: its run, the 3D track and the speeds
         files = pt["result"].save(out)
         res = pt["result"]
@@ -72,7 +75,7 @@ def cmd_simulate(args, argv) -> int:
     lines = [
         f"simulate: k_amp={k:g} psi={p:g} deg, fluke amplitude {s['fluke_amplitude_deg']:.3f} deg",
         f"  steady speed {s['steady_speed']:.5f} m/s ({s['status']}), "
-        f"from rest over {s['periods']:g} periods {s['mean_speed_from_rest']:.5f} m/s, settle {s['settle_time_s']:.2f} s",
+        f"from rest over {s['periods']:g} periods {s['mean_speed_from_rest']:.5f} m/s, {_settle_text(s)}",
         f"  torque amplitudes [{taus}] N m, mean power {s['mean_power_w']:.4f} W, CoT {s['cost_of_transport']:.4f}",
         *merit_lines(s),
     ]
@@ -84,6 +87,16 @@ def cmd_simulate(args, argv) -> int:
                  + (f"; wrote {out}" if out else ""))
     emit(args, s, lines + spatial)
     return 0
+
+
+def _settle_text(s: dict) -> str:
+    """The settle time, or how far the run from rest got when it never came within 1 % of the steady speed."""
+    t, last, v = s["settle_time_s"], s.get("last_period_speed_from_rest", math.nan), s["steady_speed"]
+    if math.isfinite(t):
+        return f"settle {t:.2f} s"
+    if math.isfinite(last) and math.isfinite(v) and v:
+        return f"not settled within 1 % (the last period at {last / v:.3f} of the steady speed)"
+    return "settle n/a"
 
 
 def merit_lines(s: dict) -> list[str]:
@@ -150,12 +163,15 @@ def cmd_gait(args, argv) -> int:
 
 def add_parsers(sub) -> None:
     p = parser(sub, "simulate", "one gait: run from rest and the steady cycle",
-               "with --out DIR: series.npz (every array, all point positions), series.csv, config.json, "
+               "with --out DIR: series.npz (every array, every tracked point's positions, and a units table), "
+               "series.csv (the flat columns, each named with its unit: t_s, x_m, theta1_rad, tau1_n_m, alpha_rad, "
+               "...), config.json, "
                "summary.json (summary, file list, provenance), speeds.png (u1, u2 from rest), tracks.png "
                "(head and fluke tracks with the body, equal axes), torques.png (steady period), "
                "phase_portrait.png (the limit cycle: head pitch and speeds, the approach from rest faint), "
                "joint_angles.png, with actuators tracking.png (the joints against the gait over the steady "
-               "period); --format adds .svg/.pdf of each figure. Without --out only the summary is printed. "
+               "period); --format adds .svg/.pdf of each figure. Without --out only the summary is printed; its "
+               "warnings (not settled, implausible, below a servo's deadband, unstable) go to stderr too. "
                "`robodolphin animate --from DIR` makes a movie of the saved run.")
     add_common(p)
     add_format(p)

@@ -10,6 +10,7 @@ import time
 import numpy as np
 
 from .. import config as _config
+from .. import evidence
 from .. import figures
 from .. import gaitopt
 from .. import gridded
@@ -147,6 +148,7 @@ def cmd_sweep(args, argv) -> int:
         },
         "csv": os.path.join(out, "sweep.csv") if out else None,
         "netcdf": os.path.join(out, "sweep.nc") if out else None,
+        "warnings": _grid_warnings(cfg, rows, keys, args.objective),
     }
     if out:
         s["summary_json"] = write_json(os.path.join(out, "summary.json"), s)
@@ -162,6 +164,15 @@ def cmd_sweep(args, argv) -> int:
                          f"(steady speed {b['steady_speed']:.5f} m/s, power {b['mean_power_w']:.4g} W)")
     emit(args, s, lines)
     return 0
+
+
+def _grid_warnings(cfg, rows, keys, objective, extra=()) -> list[str]:
+    """A grid's warnings (``robodolphin.evidence``: its best point on the boundary, jumps between neighbours, then
+    its points' warnings counted), printed on stderr; the summary's ``warnings``."""
+    lim = evidence.limits(cfg)
+    ws = [*evidence.grid_warnings(rows, keys, objective, lim), *extra, *evidence.row_warnings(rows)]
+    evidence.emit(ws)
+    return ws
 
 
 def _max_torque(args) -> dict[int, float]:
@@ -193,6 +204,9 @@ def cmd_optimize(args, argv) -> int:
     s = {k: opt[k] for k in ("objective", "k_amp", "psi_deg", "speed", "grid_best", "evaluations")}
     s["steady_speed"] = opt["row"]["steady_speed"]
     s["mean_speed_from_rest"] = opt["row"]["mean_speed_from_rest"]
+    s["warnings"] = _grid_warnings(cfg, rows, list(vary.FLUKE_KEYS), args.objective,
+                                   evidence.boundary_warning(opt["row"], rows, vary.FLUKE_KEYS, "the refined optimum")
+                                   + evidence.point_warnings(opt["row"], evidence.limits(cfg)))
     if out:
         write_json(os.path.join(out, "optimum.json"), {**s, "row": opt["row"], "provenance": provenance(cfg, argv)})
         figures.save(figures.optimize_map(rows, grid_axes, opt["trace"], args.objective, start=opt["grid_best"],
@@ -228,7 +242,7 @@ def _optimize_gait(args, argv, cfg, grid_axes, limits) -> int:
         "objective": opt["objective"], "method": "cma-es", "point": opt["point"], "value": opt["value"],
         "k_amp": row["k_amp"], "psi_deg": row["psi_deg"], "speed": row["steady_speed"],
         "steady_speed": row["steady_speed"], "mean_speed_from_rest": row["mean_speed_from_rest"],
-        "torque_amplitude": [row[f"tau{k}_amplitude"] for k in range(1, joints + 1)],
+        "torque_amplitude_steady": [row[f"tau{k}_amplitude"] for k in range(1, joints + 1)],
         "cost_of_transport": row["cost_of_transport"], "mean_power_w": row["mean_power_w"],
         "max_torque": limits, "seed_best": opt["seed_best"], "evaluations": opt["evaluations"],
         "feasible_evaluations": opt["feasible_evaluations"], "wall_time_s": wall,
@@ -245,7 +259,7 @@ def _optimize_gait(args, argv, cfg, grid_axes, limits) -> int:
                                           optimum={**opt["point"], "value": opt["value"]}, joined=False),
                      os.path.join(out, "optimize_map.png"), args.format)
     where = " ".join(f"{k}={v:.4g}" for k, v in opt["point"].items())
-    taus = " / ".join(f"{t:.3f}" for t in s["torque_amplitude"])
+    taus = " / ".join(f"{t:.3f}" for t in s["torque_amplitude_steady"])
     emit(args, s, [
         f"optimize ({args.objective}, CMA-ES): {where}",
         f"  {args.objective} {s['value']:.5g}; steady speed {s['steady_speed']:.5f} m/s, torques {taus} N m, "
@@ -269,7 +283,8 @@ def cmd_pareto(args, argv) -> int:
     s = {"points": len(rows), "candidates": len(pareto.candidates(rows)), "front": len(idx), "keys": keys,
          "front_points": [{**_point(rows[i], grid_axes), "steady_speed": rows[i]["steady_speed"],
                            "cost_of_transport": rows[i]["cost_of_transport"]} for i in idx],
-         "reference": reference}
+         "reference": reference,
+         "warnings": _grid_warnings(cfg, rows, keys, "steady")}
     if out:
         cols = _sweep.columns(len(cfg["robot"]["mass"]) - 1, keys, bool(_spatial.joint_axes(cfg)))
         write_csv(os.path.join(out, "pareto.csv"), cols, ([cell(r[c]) for c in cols] for r in front_rows))
@@ -333,7 +348,8 @@ def add_parsers(sub) -> None:
                "(the gridded results), summary.json, and speed_map.png for a (k_amp, psi) grid, sweep.png "
                "(a map or line plots) for another 1-D or 2-D grid (--format adds .svg/.pdf).")
     add_common(p, out_required=True)
-    add_ranges(p, "0:1:21", "0:180:181")
+    add_ranges(p, "0:1:21", "0:180:181", "the default grid, 21 x 181 (k_amp step 0.05, psi step 1 deg), is the "
+               "paper's map resolution: a map is read point by point")
     add_format(p)
     p.add_argument("--plan", action="store_true",
                    help="print the sweep's plan (groups, chunks, warm-start chains, what --out already holds) "
@@ -347,7 +363,8 @@ def add_parsers(sub) -> None:
                ".svg/.pdf); with CMA-ES, evaluations/ (its store) and optimize_path.csv.")
     add_common(p)
     add_format(p)
-    add_ranges(p, "0:1:11", "0:180:37")
+    add_ranges(p, "0:1:11", "0:180:37", "the default grid, 11 x 37 (k_amp step 0.1, psi step 5 deg), is coarser "
+               "than sweep's: it only seeds the refinement, which finds the optimum between its points")
     p.add_argument("--max-torque", metavar="J=N_M", action="append", default=[],
                    help="torque limit on joint J (tau_J amplitude on the steady cycle, N m); repeatable")
     p.add_argument("--generations", type=int, default=gaitopt.DEFAULT_GENERATIONS,
@@ -360,7 +377,8 @@ def add_parsers(sub) -> None:
                "with --out DIR: the grid's store and exports (as `sweep`), pareto.csv (the front's rows), "
                "pareto.json and pareto.png (--format adds .svg/.pdf).")
     add_common(p)
-    add_ranges(p, "0:1:11", "0:180:19")
+    add_ranges(p, "0:1:11", "0:180:19", "the default grid, 11 x 19 (k_amp step 0.1, psi step 10 deg), is coarse: "
+               "a front needs gaits spread over the trade-off, not a fine map")
     add_format(p)
     p.set_defaults(func=cmd_pareto)
 

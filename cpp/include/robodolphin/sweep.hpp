@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -41,6 +42,8 @@ struct SweepRecord {
   double k_amp = 0.0, psi = 0.0;
   double fluke_amplitude = 0.0;      // half peak-to-peak of the commanded fluke joint, rad
   double mean_speed_from_rest = 0.0; // NaN when not computed
+  // The run from rest's last whole period's mean speed, m/s (NaN when not computed): how far it got.
+  double last_period_speed_from_rest = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> torque_amplitude_from_rest;
   // Settle time of the run from rest: against the limit-cycle speed when the
   // steady state is computed (and converged), else against the run's last period.
