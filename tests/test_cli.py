@@ -90,8 +90,10 @@ def test_cli_simulate_json_and_outputs(tmp_path, cfg_fast):
     fluke = [cg.eval(t)[0][-1] for t in np.linspace(0.0, cg.period, 4000, endpoint=False)]
     amp = math.degrees(0.5 * (max(fluke) - min(fluke)))
     assert s["fluke_amplitude_deg"] == pytest.approx(amp, rel=2e-6)  # 4000 samples of the fluke: 2.6e-7
-    assert 0 <= s["settle_time_s"] <= 10 / cfg_fast["wave"]["f"] + 1e-9
-    assert 0 < s["mean_speed_from_rest"] < s["steady_speed"]  # 10 periods from rest: still accelerating
+    # 10 periods from rest: still accelerating, so no settle time (JSON null) and a warning saying how far it got.
+    assert s["settle_time_s"] is None and s["last_period_speed_from_rest"] < 0.95 * s["steady_speed"]
+    assert [w.split(":")[0] for w in s["warnings"]] == ["not settled"]
+    assert 0 < s["mean_speed_from_rest"] < s["steady_speed"]
 
     header, rows = read_csv(out / "series.csv")
     # Every column names its unit (issue 24 item 3); the fluke's force is there.

@@ -43,7 +43,7 @@ def cases(keys):
 
 
 def test_every_key_is_declared_once_with_what_it_needs():
-    assert list(schema.sections()) == ["robot", "hydro", "wave", "gait", "sim", "flippers", "actuator"]
+    assert list(schema.sections()) == ["robot", "hydro", "wave", "gait", "sim", "flippers", "actuator", "warnings"]
     assert len(schema.KEYS) == len({(k.section, k.key) for k in schema.KEYS.values()}) > 40
     for k in schema.KEYS.values():
         assert k.doc and k.unit and k.kind in schema.KINDS, k.name
