@@ -286,7 +286,7 @@ def test_axis_labels_come_from_the_documented_key_names():
     assert style.key_label("robot.mass[6]") == "mass of link 7 (kg)"
     assert style.key_label("robot.inertia[0]") == "moment of inertia of link 1 (kg m²)"
     assert style.key_label("hydro.alpha_stall_deg") == r"stall angle $\alpha_{stall}$ (deg)"
-    assert style.key_label("gait.amp_factor[0]") == r"amplitude factor $a_{2}$ of $\theta_{2}$"
+    assert style.key_label("gait.amp_factor[0]") == r"amplitude factor $a_{2}$ of joint 1 ($\theta_{2}$)"
     assert style.key_label("wave.f") == "wave frequency $f$ (Hz)"
     assert style.key_label("no.such_key") == "no.such_key"
     ds, _ = _dataset(["hydro.alpha_stall_deg"], [[12.0, 15.0, 18.0]])

@@ -922,11 +922,11 @@ def test_save_round_trip(tmp_path, short_run):
     header, body = rows[0], np.array(rows[1:], dtype=float)
     assert body.shape == (len(res.t), len(header))
     col = {name: body[:, i] for i, name in enumerate(header)}
-    np.testing.assert_array_equal(col["t"], res.t)
-    np.testing.assert_array_equal(col["x"], res.q[:, 0])
-    np.testing.assert_array_equal(col["theta4"], res.q[:, 5])
-    np.testing.assert_array_equal(col["tau2"], res.tau[:, 1])
-    np.testing.assert_array_equal(col["J4_y"], res.point("J4")[:, 1])
+    np.testing.assert_array_equal(col["t_s"], res.t)
+    np.testing.assert_array_equal(col["x_m"], res.q[:, 0])
+    np.testing.assert_array_equal(col["theta4_rad"], res.q[:, 5])
+    np.testing.assert_array_equal(col["tau2_n_m"], res.tau[:, 1])
+    np.testing.assert_array_equal(col["J4_y_m"], res.point("J4")[:, 1])
     np.testing.assert_array_equal(col["branch"], res.branch)
     if "config" in files:
         with open(files["config"]) as fh:

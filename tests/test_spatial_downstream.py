@@ -37,7 +37,7 @@ def test_the_spatial_gait_keys_are_varied_element_by_element(cfg):
     assert c["gait"]["bias_deg"] == [0.0, 5.0, 0.0] and c["gait"]["lateral_amp_deg"] == [0.0, 3.0, 0.0]
     assert c["gait"]["lateral_phase_deg"] == [0.0, 90.0, 0.0] and c["flippers"]["starboard_deg"] == [-4.0]
     rd.config.validate(c)
-    assert vary.describe("gait.bias_deg[1]") == (r"joint bias of $\theta_{3}$", "deg")
+    assert vary.describe("gait.bias_deg[1]") == (r"joint bias of joint 2 ($\theta_{3}$)", "deg")
     assert vary.describe("flippers.port_deg[2]") == ("port flipper deflection b1", "deg")
     # the bias shifts the yaw joint by exactly its value; the lateral sinusoid is the yaw joint's own
     g0, g = rd.config.core_gait(rd.config.gait(cfg)), rd.config.core_gait(rd.config.gait(c))

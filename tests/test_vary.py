@@ -68,7 +68,7 @@ def test_a_sweep_of_alpha_stall_reproduces_the_sensitivity_table():
     for r in table:
         point = ds.sel({"hydro.alpha_stall_deg": r["value"]})
         assert float(point["steady_speed"]) == r["steady_speed"], r  # point for point, bit for bit
-        assert [float(point[f"tau{k}_amplitude"]) for k in (1, 2, 3)] == r["torque_amplitude"]
+        assert [float(point[f"tau{k}_amplitude"]) for k in (1, 2, 3)] == r["torque_amplitude_steady"]
 
 
 def test_netcdf_round_trips_to_the_csv(tmp_path):

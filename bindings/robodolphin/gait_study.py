@@ -4,7 +4,7 @@ at the baseline's torques, and what does speed cost (the report's "beyond the pa
 * **Fluke only** (the paper's method): ``gait.k_amp`` in [0, 0.5 pi / b] and
   ``gait.psi_deg`` in [0, 180], every other joint as fitted.
 * **Whole gait**: every prescribed joint's amplitude factor (``gait.amp_factor``,
-  0.5 to 1.5), the phases of joints 3..N relative to joint 2
+  0.5 to 1.5), the phases of joints 2..N-1 (theta_3..theta_N) relative to joint 1
   (``gait.phase_deg``, -90 to 90 deg; a common phase of all joints is only a
   shift in time) and the frequency (``wave.f``, 0.7 to 1.4 times the fitted
   one), the fluke's k_amp and psi at 1 and 0.
@@ -95,7 +95,7 @@ def markdown(sec: dict) -> list[str]:
         "The paper's method modifies only the fluke (k_amp, psi). Here the fastest steady gait is searched",
         "by CMA-ES twice under the same limits, each joint's torque amplitude at most the baseline's",
         f"({_f(list(sec['limits'].values()))} N m): over the fluke's (k_amp, psi) alone, and over the whole",
-        "gait (every joint's amplitude factor, the phases of joints 3..N, the frequency)"
+        "gait (every joint's amplitude factor, the phases of joints 2..N-1 (θ3..θN), the frequency)"
         f" ({sec['generations']} generations each).",
         "",
         "| gait | steady speed (m/s) | torque amplitudes (N m) | cost of transport | evaluations |",

@@ -114,8 +114,8 @@ def describe(key: str) -> tuple[str, str]:
     if index is not None:
         if base in JOINT_LISTS:  # theta_(i+2): the joint lists start at the first prescribed angle
             symbol = {"gait.amp_factor": "a", "gait.phase_deg": r"\phi"}.get(base)
-            text = (rf"{text} ${symbol}_{{{index + 2}}}$ of $\theta_{{{index + 2}}}$" if symbol
-                    else rf"{text} of $\theta_{{{index + 2}}}$")
+            text = (rf"{text} ${symbol}_{{{index + 2}}}$ of joint {index + 1} ($\theta_{{{index + 2}}}$)" if symbol
+                    else rf"{text} of joint {index + 1} ($\theta_{{{index + 2}}}$)")
         elif base in FOURIER_LISTS:  # [a0, a1, b1, a2, ...] over the gait's period
             text = f"{text} {'a0 (constant)' if index == 0 else ('a' if index % 2 else 'b') + str((index + 1) // 2)}"
         else:

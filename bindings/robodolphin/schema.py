@@ -393,16 +393,16 @@ _DECLARED = [
          choices=("lead", "lag")),
     _key("gait.psi_unit", CHOICE, "1", "phase", '"phase": psi_deg is a phase in degrees; "samples": psi_deg '
          'counts fit samples of T/M, a phase of 2 pi psi_deg / M', choices=("phase", "samples")),
-    _key("gait.amp_factor", PER_JOINT, "1", [], "per prescribed joint 2..N: theta_j -> a_j theta_j(t + phi_j/w); "
+    _key("gait.amp_factor", PER_JOINT, "1", [], "per prescribed joint 1..N-1 (theta_2..theta_N): theta_j -> a_j theta_j(t + phi_j/w); "
          "[] = all 1", ">= 0", label="amplitude factor"),
-    _key("gait.phase_deg", PER_JOINT, "deg", [], "per prescribed joint 2..N: phi_j; [] = all 0",
+    _key("gait.phase_deg", PER_JOINT, "deg", [], "per prescribed joint 1..N-1 (theta_2..theta_N): phi_j; [] = all 0",
          label="phase advance"),
-    _key("gait.bias_deg", PER_JOINT, "deg", [], "per joint 2..N: a constant offset; [] = all 0", "[-180, 180]",
+    _key("gait.bias_deg", PER_JOINT, "deg", [], "per joint 1..N-1 (theta_2..theta_N): a constant offset; [] = all 0", "[-180, 180]",
          label="joint bias", identity_neutral=True),
-    _key("gait.lateral_amp_deg", PER_JOINT, "deg", [], "per joint 2..N: a yaw or roll joint's own amp "
+    _key("gait.lateral_amp_deg", PER_JOINT, "deg", [], "per joint 1..N-1 (theta_2..theta_N): a yaw or roll joint's own amp "
          "sin(w t + phase); [] = 0", "[0, 180]", label="lateral amplitude", identity_neutral=True,
          rule="0 for the pitch joints (the fitted wave drives them)"),
-    _key("gait.lateral_phase_deg", PER_JOINT, "deg", [], "per joint 2..N: that sinusoid's phase; [] = 0",
+    _key("gait.lateral_phase_deg", PER_JOINT, "deg", [], "per joint 1..N-1 (theta_2..theta_N): that sinusoid's phase; [] = 0",
          "[-360, 360]", label="lateral phase", identity_neutral=True,
          rule="0 for the pitch joints (the fitted wave drives them)"),
     _key("sim.periods", NUMBER, "1", 60, "from-rest run length, gait periods", "(0, 1e5]",

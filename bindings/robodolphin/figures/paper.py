@@ -167,7 +167,8 @@ def torques_over_period(curves: dict, title: str = "", *, ax=None, reference: di
         joints = max(joints, tau.shape[1])
         for k in range(tau.shape[1]):
             ax_.plot(tt, tau[:, k], styles[c % len(styles)], color=style.joint_color(k), lw=1.3)
-    handles = [Line2D([], [], color=style.joint_color(k), lw=2.0, label=rf"$\tau_{k + 1}$") for k in range(joints)]
+    handles = [Line2D([], [], color=style.joint_color(k), lw=2.0, label=rf"joint {k + 1}: $\tau_{{{k + 1}}}$")
+               for k in range(joints)]  # joint k's torque (docs/command-line.md: the one numbering)
     gait_handles = [Line2D([], [], color="0.2", ls=styles[c % len(styles)], lw=1.3,
                            label=" = ".join(style.math_label(lab) for lab in labels))
                     for c, (labels, _) in enumerate(merged) if any(labels)]
@@ -236,7 +237,7 @@ def joint_angles(gait, modified=None, *, ax=None):
     fig, ax_ = _axes(ax)
     colors = [style.joint_color(i) for i in range(gait.n_joints)]
     for j, jn in enumerate(gait.joints):
-        lab = f"$\\theta_{{{jn}}}$" + (" (fluke)" if j == gait.n_joints - 1 else "")
+        lab = f"joint {j + 1}: $\\theta_{{{jn}}}$" + (" (fluke)" if j == gait.n_joints - 1 else "")
         ax_.plot(t, th[:, j], color=colors[j], lw=1.6, label=lab)
         if gait.samples is not None:
             ax_.plot(gait.samples.t, np.degrees(gait.samples.theta[:, j]), ".", color=colors[j], ms=3)
