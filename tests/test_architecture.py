@@ -116,8 +116,10 @@ def test_the_edges_the_layout_promises():
     for name, deps in g.items():
         if name == "robodolphin.gait" or name.startswith("robodolphin.gait."):
             assert all(d.startswith("robodolphin.gait") for d in deps), (name, deps)
-    # The configuration schema is read by everything and reads only the core.
-    assert g["robodolphin.schema"] == {"robodolphin._core"}, g["robodolphin.schema"]
+    # The configuration schema is read by everything and reads only the core (and its keys declared as data,
+    # robodolphin.schema_keys, which reads nothing).
+    assert g["robodolphin.schema"] == {"robodolphin._core", "robodolphin.schema_keys"}, g["robodolphin.schema"]
+    assert g["robodolphin.schema_keys"] == set()
     # Only the command line (and `python -m robodolphin`) imports the command line.
     for name, deps in g.items():
         if not name.startswith("robodolphin.cli") and name != "robodolphin.__main__":

@@ -69,7 +69,8 @@ def test_a_pitch_only_spatial_sweep_is_the_planar_sweep():
                 assert rb[k] == pytest.approx(ra[k], rel=1e-6), k
             if both:
                 assert rb["mean_speed_from_rest"] == pytest.approx(ra["mean_speed_from_rest"], rel=1e-6)
-                assert rb["settle_time_s"] == pytest.approx(ra["settle_time_s"], rel=1e-9, abs=1e-9)
+                # 3 periods from rest settle in neither (NaN in both), or in both alike
+                assert rb["settle_time_s"] == pytest.approx(ra["settle_time_s"], rel=1e-9, abs=1e-9, nan_ok=True)
             assert rb["turn_radius_m"] > 1e6 and abs(rb["heading_change_deg_per_period"]) < 1e-9
 
 

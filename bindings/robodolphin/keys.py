@@ -21,7 +21,7 @@ import functools
 import re
 from typing import Sequence
 
-from . import config as _config
+from .schema import ConfigError
 from . import schema
 
 FLUKE_KEYS = ("gait.k_amp", "gait.psi_deg")
@@ -41,18 +41,18 @@ def parse_key(key: str) -> tuple[str, str, int | None]:
     # Cached: every configuration a sweep or an optimization builds sets its keys through here.
     m = _KEY.match(key.strip())
     if not m:
-        raise _config.ConfigError(f"--vary key {key!r} must be section.name or section.name[i], "
+        raise ConfigError(f"--vary key {key!r} must be section.name or section.name[i], "
                                   "e.g. hydro.alpha_stall_deg or robot.mass[3]")
     section, name, index = m.group(1), m.group(2), m.group(3)
     if f"{section}.{name}" not in schema.KEYS:
-        raise _config.ConfigError(f"--vary: unknown key '{section}.{name}' (`robodolphin keys` lists every key)")
+        raise ConfigError(f"--vary: unknown key '{section}.{name}' (`robodolphin keys` lists every key)")
     return section, name, None if index is None else int(index)
 
 
 def _list_for(cfg: dict, section: str, name: str) -> list:
     value = cfg[section][name]
     if not isinstance(value, list):
-        raise _config.ConfigError(f"--vary {section}.{name}[i]: {section}.{name} is not a list")
+        raise ConfigError(f"--vary {section}.{name}[i]: {section}.{name} is not a list")
     if not value and f"{section}.{name}" in JOINT_LISTS:
         joints = len(cfg["robot"]["mass"]) - 1
         value = [JOINT_LISTS[f"{section}.{name}"]] * joints
@@ -75,13 +75,13 @@ def set_value(cfg: dict, key: str, value: float) -> None:
     if index is None:
         old = cfg[section][name]
         if isinstance(old, (bool, str, list)):
-            raise _config.ConfigError(f"--vary {key}: {section}.{name} is not a number"
+            raise ConfigError(f"--vary {key}: {section}.{name} is not a number"
                                       + (f" (vary one element: {key}[i])" if isinstance(old, list) else ""))
         cfg[section][name] = float(value)
         return
     lst = _list_for(cfg, section, name)
     if index >= len(lst):
-        raise _config.ConfigError(f"--vary {key}: index {index} is out of range ({section}.{name} has "
+        raise ConfigError(f"--vary {key}: index {index} is out of range ({section}.{name} has "
                                   f"{len(lst)} entries, indices 0..{len(lst) - 1})")
     lst = list(lst)
     lst[index] = float(value)

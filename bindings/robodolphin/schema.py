@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from . import _core
+from . import schema_keys as _schema_keys
 
 INF = math.inf
 
@@ -64,8 +65,7 @@ SECTIONS = {
     "flippers": "pectoral flippers of a spatial robot (docs/model.md §15.4)",
     "actuator": "the joints' actuators: ideal (the gait prescribed), a position servo or a DC motor "
                 "(docs/model.md §16)",
-    "warnings": "when a result carries a warning with its evidence (robodolphin.evidence; docs/model.md §8.3): "
-                "the thresholds; they change no number",
+    "warnings": "the thresholds of a result's warnings (robodolphin.evidence, docs/model.md §8.3); reporting only",
 }
 
 
@@ -378,10 +378,6 @@ _DECLARED = [
          symbol="M"),
     _key("gait.harmonics", INTEGER, "1", 12, "Fourier harmonics kept in each joint profile", "[1, 500]",
          rule="< gait.samples / 2 (M equispaced samples resolve harmonics below M/2)"),
-    _key("gait.frequency_hz", NUMBER, "Hz", 0.0, "the gait's frequency at fixed joint amplitudes: > 0 replays the "
-         "joint profiles fitted at wave.f at this frequency (amplitudes and phases kept, time scaled); 0: wave.f. "
-         "(wave.f changes the body wave itself: at a fixed wave speed its wavelength, so the joint amplitudes)",
-         "[0, 1000]", label="gait frequency $f_g$ (joint amplitudes fixed)", omit_at_default=True),
     _key("gait.k_amp", NUMBER, "1", 1.0, "fluke amplitude factor (past 100 the joint turns many times over)",
          "[0, 100]", label="$k_{amp}$, fluke amplitude factor"),
     _key("gait.psi_deg", NUMBER, "deg", 0.0, "fluke phase advance, in gait.psi_unit's unit (one period each way)",
@@ -405,38 +401,16 @@ _DECLARED = [
     _key("gait.lateral_phase_deg", PER_JOINT, "deg", [], "per joint 1..N-1 (theta_2..theta_N): that sinusoid's phase; [] = 0",
          "[-360, 360]", label="lateral phase", identity_neutral=True,
          rule="0 for the pitch joints (the fitted wave drives them)"),
-    _key("sim.periods", NUMBER, "1", 60, "from-rest run length, gait periods", "(0, 1e5]",
-         label="periods from rest", core="options"),
+    _key("sim.periods", NUMBER, "1", 60, "from-rest run length, gait periods", "(0, 1e5]", label="periods from rest", core="options"),
     _key("sim.samples_per_period", INTEGER, "1", 50, "output samples per period", "[1, 1e5]", core="options"),
-    _key("sim.rtol", NUMBER, "1", 1e-8, "integrator relative tolerance", "(0, 1)", label="relative tolerance",
-         core="options"),
-    _key("sim.atol", NUMBER, "1", 1e-10, "integrator absolute tolerance", "(0, 1)", label="absolute tolerance",
-         core="options"),
+    _key("sim.rtol", NUMBER, "1", 1e-8, "integrator relative tolerance", "(0, 1)", label="relative tolerance", core="options"),
+    _key("sim.atol", NUMBER, "1", 1e-10, "integrator absolute tolerance", "(0, 1)", label="absolute tolerance", core="options"),
     _key("sim.integrator", CHOICE, "1", "dopri5", "the integrator: the core's registry (docs/model.md §6)",
          choices=tuple(i.name for i in _core.integrators()), core="options"),
     _key("sim.rk4_steps_per_period", INTEGER, "1", 4000, "fixed steps per period of the rk4 reference", "[1, 1e8]",
          core="options", rule="with the rk4 integrator: a multiple of sim.samples_per_period, and sim.periods whole"),
-    # [warnings]: the thresholds of the warnings a result carries (robodolphin.evidence); reporting only.
-    _key("warnings.max_unsettled_gap", NUMBER, "1", 0.05, "a run from rest that never came within 1 % of the steady "
-         "speed (settle_time_s NaN) is flagged when its last period's mean speed is further than this fraction "
-         "from the steady speed: its from-rest figures are not the cycle's", "[0, 1]", drawing=True,
-         omit_at_default=True),
-    _key("warnings.max_body_lengths_per_s", NUMBER, "1/s", 3.0, "a steady speed above this many body lengths "
-         "(sum of robot.length) per second is flagged implausible", "> 0", drawing=True, omit_at_default=True),
-    _key("warnings.max_power_per_kg", NUMBER, "W/kg", 25.0, "a mean absolute joint power per kg of robot above "
-         "this is flagged implausible", "> 0", drawing=True, omit_at_default=True),
-    _key("warnings.max_tip_speed", NUMBER, "m/s", 5.0, "a fluke tip lateral speed amplitude (pi f times the tip's "
-         "peak-to-peak excursion) above this is flagged implausible", "> 0", drawing=True, omit_at_default=True),
-    _key("warnings.min_joint_amplitude_deg", NUMBER, "deg", 1.0, "a commanded joint amplitude (half "
-         "peak-to-peak) below this, but above 0, is flagged (a hobby servo's deadband is about 1 deg)", ">= 0",
-         drawing=True, omit_at_default=True),
-    _key("warnings.steep_change", NUMBER, "1", 0.25, "neighbouring grid points whose steady speeds differ by "
-         "more than this fraction of the grid's largest |steady speed| are flagged", "(0, 1]", drawing=True,
-         omit_at_default=True),
-    _key("warnings.max_alpha_jump_deg", NUMBER, "deg", 20.0, "neighbouring grid points whose fluke peak angles "
-         "of attack differ by more than this are flagged (a switch of flow regime)", "> 0", drawing=True,
-         omit_at_default=True),
 ]
+_DECLARED += [_key(*k[:6], **k[6]) for k in _schema_keys.KEYS]  # [warnings], gait.frequency_hz: as data apart
 
 # What the C++ declarations leave to the presentation: a figure label (mathtext) and the model
 # document's symbol, for the keys that have one (a key without gets its doc as its label).

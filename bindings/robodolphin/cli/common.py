@@ -43,7 +43,8 @@ def add_format(p: argparse.ArgumentParser) -> None:
 def add_common(p: argparse.ArgumentParser, out_required: bool = False) -> None:
     p.add_argument("--config", metavar="F", help="TOML configuration (default: the paper preset)")
     p.add_argument("--set", metavar="KEY=VALUE", action="append", default=[],
-                   help="override a configuration key, e.g. hydro.alpha_stall_deg=12 (repeatable; "
+                   help="override a configuration key, e.g. hydro.alpha_stall_deg=12, or one element of a list as "
+                        "--vary names it, robot.mass[0]=7 (0-based: link 1, the head; repeatable; "
                         "`robodolphin keys` lists every key with its unit, default and valid range)")
     p.add_argument("--out", metavar="DIR", required=out_required, help="output directory")
     p.add_argument("--json", action="store_true", help="print the summary as JSON on stdout")
@@ -72,7 +73,8 @@ def add_ranges(p: argparse.ArgumentParser, k_default: str | None, psi_default: s
     p.add_argument("--vary", metavar="KEY=START:STOP:COUNT", action="append", default=[],
                    help="sweep any numeric configuration key, e.g. hydro.alpha_stall_deg=12:18:7, "
                         "robot.mass[3]=0.4:0.6:5, wave.f=1.5:2.5:5, gait.amp_factor[0]=0.5:1.5:3 "
-                        "(0-based index into per-link/per-joint lists; repeatable; the first varies slowest; "
+                        "(0-based index into per-link/per-joint lists: [0] is link 1, the head, or joint 1, "
+                        "theta2; repeatable; the first varies slowest; "
                         "`robodolphin keys` lists the keys)")
     p.add_argument("--objective", choices=OBJECTIVES, default="steady",
                    help="what to optimize: " + "; ".join(f"{k}: {OBJECTIVE_HELP[k]}" for k in OBJECTIVES)

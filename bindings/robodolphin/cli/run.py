@@ -37,7 +37,6 @@ def cmd_simulate(args, argv) -> int:
     except KeyboardInterrupt:
         raise Interrupted("interrupted; nothing was written" + (f" to {out}" if out else "")) from None
     s = pt["summary"]
-    evidence.emit(s["warnings"])  # on stderr; the summary (--json, summary.json) carries them too
     if out and "joint_axes" in s:  # a spatial robot: its run, the 3D track and the speeds
         files = pt["result"].save(out)
         res = pt["result"]
@@ -85,6 +84,7 @@ def cmd_simulate(args, argv) -> int:
     lines.append(f"  {s['rhs_evals']} RHS evaluations from rest; "
                  + ("the run from rest" if spatial else "the point") + f" computed in {s['wall_time_s'] * 1e3:.1f} ms"
                  + (f"; wrote {out}" if out else ""))
+    evidence.emit(s["warnings"])  # on stderr, once the files are written; the summary carries them too
     emit(args, s, lines + spatial)
     return 0
 
@@ -144,12 +144,14 @@ def cmd_gait(args, argv) -> int:
     })
     summary["files"] = {"joint_table": table, "gait_json": jpath, "figure": png}
     lines = [
-        f"gait: N = {len(cfg['robot']['length'])} links, f = {cfg['wave']['f']:g} Hz, "
+        f"gait: N = {len(cfg['robot']['length'])} links, f = {base.frequency:g} Hz"
+        + (f" (gait.frequency_hz; the wave's {cfg['wave']['f']:g} Hz)" if cfg["gait"]["frequency_hz"] else "") + ", "
         f"M = {cfg['gait']['samples']} samples, H = {cfg['gait']['harmonics']} harmonics, fit residual "
         f"{summary['fit_residual_rad']:.2e} rad ({fit_time:.3f} s)",
-        "joint   amplitude_deg   phase_deg",
-        *(f"theta{jn:<3d} {a:12.4f}   {ph:10.3f}"
-          for jn, a, ph in zip(summary["joints"], summary["amplitude_deg"], summary["phase_deg"])),
+        "joint angle     amplitude_deg   phase_deg",
+        *(f"{k:<5d} theta{jn:<3d} {a:12.4f}   {ph:10.3f}"
+          for k, (jn, a, ph) in enumerate(zip(summary["joints"], summary["amplitude_deg"], summary["phase_deg"]),
+                                          start=1)),
         f"fluke amplitude b = {summary['fluke_amplitude_deg']:.4f} deg ({summary['fluke_amplitude_rad']:.6f} rad); "
         "ks_max = 0.5 pi / b = " + (f"{summary['ks_max']:.4f}" if summary["ks_max"] is not None else "n/a"),
     ]
