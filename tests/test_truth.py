@@ -144,6 +144,16 @@ def test_cli_prints_the_warnings_on_stderr_and_in_the_json(tmp_path):
     assert "not settled" in str(ds["warnings"].values.ravel()[0])
 
 
+def test_optimize_and_pareto_flag_an_optimum_on_the_grids_edge():
+    # The steady speed grows with k_amp and falls with psi here: the best point is the grid's corner (1, 0).
+    grid = ["--k-amp", "0.5:1:3", "--psi-deg", "0:20:3", "--no-progress"]
+    s = run_json(["optimize", *grid, "--only-objective"])
+    assert any(w.startswith("the refined optimum is on the grid's boundary (k_amp = 1 is the grid's largest")
+               for w in s["warnings"]), s["warnings"]
+    s = run_json(["pareto", *grid])
+    assert any("boundary" in w and "psi_deg = 0 is the grid's smallest psi_deg" in w for w in s["warnings"])
+
+
 # --- one meaning per name -----------------------------------------------------------------------------------------
 
 def test_python_summary_and_cli_json_carry_the_same_keys_and_values():
