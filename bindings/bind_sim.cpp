@@ -30,6 +30,34 @@ void bind_options(py::module_& m) {
       .def("__repr__", [](const IntegratorInfo& i) { return std::string("<IntegratorInfo ") + i.name + ">"; });
   m.def("integrators", &integrators, py::return_value_policy::reference, "The integrator registry, in order.");
 
+  py::class_<InputRamp>(m, "InputRamp",
+                        "A maneuver's ramp (docs/model.md §15.12): bias (rad per joint) and flippers (rad, "
+                        "starboard and port) added times s((t - start) / duration), s the quintic smootherstep.")
+      .def(py::init<>())
+      .def(py::init([](double start, double duration, std::vector<double> bias, std::vector<double> flippers) {
+             InputRamp r;
+             r.start = start;
+             r.duration = duration;
+             r.bias = std::move(bias);
+             r.flippers = std::move(flippers);
+             return r;
+           }),
+           py::arg("start"), py::arg("duration"), py::arg("bias") = std::vector<double>{},
+           py::arg("flippers") = std::vector<double>{})
+      .def_readwrite("start", &InputRamp::start)
+      .def_readwrite("duration", &InputRamp::duration)
+      .def_readwrite("bias", &InputRamp::bias)
+      .def_readwrite("flippers", &InputRamp::flippers)
+      .def_property_readonly("active", &InputRamp::active)
+      .def("value", &InputRamp::value, py::arg("t"), "s at time t (1)")
+      .def(
+          "blend",
+          [](const InputRamp& r, double t) {
+            double s, sd, sdd;
+            r.blend(t, s, sd, sdd);
+            return py::make_tuple(s, sd, sdd);
+          },
+          py::arg("t"), "(s, ds/dt, d2s/dt2) at time t (1, 1/s, 1/s^2)");
   py::class_<SimOptions>(m, "SimOptions")
       .def(py::init<>())
       .def(py::init<const SimOptions&>())
@@ -46,7 +74,8 @@ void bind_options(py::module_& m) {
       .def_readwrite("rk4_steps_per_period", &SimOptions::rk4_steps_per_period)
       .def_readwrite("locate_stall", &SimOptions::locate_stall)
       .def_readwrite("record", &SimOptions::record)
-      .def_readwrite("dense_figures", &SimOptions::dense_figures);
+      .def_readwrite("dense_figures", &SimOptions::dense_figures)
+      .def_readwrite("ramp", &SimOptions::ramp);
   m.def("check_options", &check_options, py::arg("options"));
 
   py::class_<TorqueTable>(m, "TorqueTable")

@@ -21,6 +21,7 @@ from .models import ModelBuildError
 from .schema import ConfigError
 from .sim import SimulationError, SimulationResult, simulate
 from .turn import turn
+from .maneuver import maneuver
 from . import vary  # noqa: E402  (rd.vary.parse_vary for sweeps over any key)
 
 
@@ -57,5 +58,5 @@ def available_models() -> list[int]:
 __all__ = [
     "ConfigError", "FourierGait", "ModelBuildError", "SimulationError", "SimulationResult", "WaveParams",
     "apply_overrides", "available_models", "config_gait", "config_robot", "default_config",
-    "fit_gait", "load_config", "model", "simulate", "turn", "__version__",
+    "fit_gait", "load_config", "maneuver", "model", "simulate", "turn", "__version__",
 ]

@@ -88,6 +88,9 @@ SECTIONS: tuple[Section, ...] = (
     Section("added_mass", "added mass", S.added_mass, needs=("baseline", "ks1"), markdown=S.added_mass_markdown,
             figures=((12, "beyond the paper: the k_s = 1 map with added mass", "`fig12_speed_map_added_mass.png`"),)),
     Section("reconcile", "readings of the paper", S.readings, markdown=S.readings_markdown),
+    Section("turning", "turning (yaw joint)", S.turning, markdown=S.turning_markdown, figures=(
+        (13, "beyond the paper: steady turns against the yaw bias", "`fig13_turn_vs_bias.png`"),
+        (14, "beyond the paper: a C-turn from above, coloured by time", "`fig14_c_turn.png`"))),
 )
 NAMES = tuple(s.name for s in SECTIONS)
 

@@ -20,6 +20,7 @@ from . import body
 from . import figures
 from . import gait_study
 from . import links_study
+from . import maneuver_study
 from . import point
 from . import reconcile
 from . import study
@@ -283,3 +284,15 @@ def readings(ctx) -> dict:
 
 def readings_markdown(s: dict) -> list[str]:
     return reconcile.markdown(s["reconcile"])
+
+
+# --- turning: the baseline with a yaw joint at the peduncle (issue #20 item 4; Figs. 13-14) -------
+def turning(ctx) -> dict:
+    sec, figs = maneuver_study.run(ctx.cfg, ctx.size)
+    for name, fig in figs.items():
+        ctx.save(fig, name)
+    return {"turning": sec}
+
+
+def turning_markdown(s: dict) -> list[str]:
+    return maneuver_study.markdown(s["turning"])

@@ -194,6 +194,7 @@ def simulate(
     rk4_steps_per_period: int | None = None,
     torques: tuple[Sequence[float], Any] | None = None,
     locate_stall: bool = True,
+    ramp: "_core.InputRamp | None" = None,
 ) -> SimulationResult:
     """Simulate the robot swimming with a prescribed gait (or given joint torques).
 
@@ -221,6 +222,8 @@ def simulate(
             in N m, interpolated linearly; the gait then only sets the initial joint state.
         locate_stall: Locate each stall switch (docs/model.md §6; the default); False integrates the
             hard switch unlocated.
+        ramp: A maneuver's ramp of the steering inputs (``_core.InputRamp``; a spatial robot in prescribed
+            mode; docs/model.md §15.12, ``robodolphin.maneuver``); default none.
 
     Returns:
         The time series and the summary.
@@ -284,6 +287,10 @@ def simulate(
         if tt.ndim != 1 or tv.ndim != 2 or tv.shape[0] != tt.size:
             raise ValueError(f"torques: times must be (S,) and values (S, N-1); got {tt.shape} and {tv.shape}")
         kwargs["torques"] = _core.TorqueTable(tt, tv)
+    if ramp is not None:
+        if not isinstance(ramp, _core.InputRamp):
+            raise ValueError(f"ramp must be a robodolphin._core.InputRamp, got {type(ramp).__name__}")
+        kwargs["ramp"] = ramp
     raw = _core.simulate(robot, core_gait, **kwargs)
     # The names of the series and of the summary are the bound SimResult's (one list, bindings/).
     series = {k: getattr(raw, k) for k in _core.SimResult.SERIES}

@@ -89,6 +89,8 @@ void validate(const Robot& robot, const FourierGait& gait, const SimOptions& opt
     throw std::invalid_argument("gait has " + std::to_string(gait.joints()) + " joints; the " +
                                 std::to_string(n) + "-link robot needs " + std::to_string(n - 1));
   check_options(opt);
+  if (opt.ramp.active())
+    throw std::invalid_argument("a maneuver ramp needs a spatial chain (robot.joint_axes): the planar chain cannot steer");
   const double T = gait.period(), t_end = opt.t0 + opt.periods * T;
   for (std::size_t i = 0; i < opt.sample_times.size(); ++i) {
     const double t = opt.sample_times[i];

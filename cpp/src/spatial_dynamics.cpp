@@ -62,6 +62,15 @@ void SpatialDynamics::check_gait(const FourierGait& gait) const {
 void SpatialDynamics::set_prescribed_state(double t, const double* y, const FourierGait& gait) {
   if (t != gait_t_ || gait.id() != gait_cached_) {
     gait.eval(t, th_.data(), thd_.data(), thdd_.data());
+    if (ramp_ && !ramp_->bias.empty()) {
+      double s, s_dot, s_ddot;
+      ramp_->blend(t, s, s_dot, s_ddot);
+      for (int k = 0; k < n_ - 1; ++k) {
+        th_[k] += ramp_->bias[k] * s;
+        thd_[k] += ramp_->bias[k] * s_dot;
+        thdd_[k] += ramp_->bias[k] * s_ddot;
+      }
+    }
     gait_t_ = t;
     gait_cached_ = gait.id();
   }

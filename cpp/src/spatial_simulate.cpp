@@ -57,6 +57,10 @@ void validate(const SpatialRobot& robot, const FourierGait& gait, const SimOptio
                                   std::to_string(std::sqrt(q2)));
   }
   if (torques) torques->validate(n - 1);
+  if (opt.ramp.active()) {
+    if (torques) throw std::invalid_argument("a maneuver ramp needs the prescribed mode (no torques)");
+    opt.ramp.check(n - 1);
+  }
 }
 
 double wrap(double a) { return std::remainder(a, 2.0 * M_PI); }
@@ -111,6 +115,7 @@ SimResult simulate(const SpatialRobot& robot, const FourierGait& gait, const Sim
   res.period = gait.period();
   res.duration = opt.periods * res.period;
   SpatialSystem sys(robot, gait, opt, torques);
+  if (opt.ramp.active()) sys.dyn.set_ramp(&opt.ramp);
   Recorder rec(res, opt.t0 + res.duration - res.period * (1 + 1e-9));
   std::vector<double> boundary_x, boundary_y;
   const std::vector<double> y0 = initial_state(robot, gait, opt, torques == nullptr);

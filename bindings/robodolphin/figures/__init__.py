@@ -13,4 +13,4 @@ from .cycle import phase_portrait  # noqa: F401
 from .robot import robot_outline, snapshot_strip, stroke_events, stroke_phases, tracks  # noqa: F401
 from .studies import (grid_lines, grid_map, links_study, optimize_map, pareto_front, search_path,  # noqa: F401
                       spans_decades)
-from .spatial import paths_compared, track_3d, turn_lines  # noqa: F401
+from .spatial import maneuver_lines, maneuver_path, paths_compared, track_3d, turn_lines  # noqa: F401

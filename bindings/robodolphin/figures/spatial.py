@@ -136,3 +136,83 @@ def turn_lines(ds, title: str = "", *, ax=None):
     a2.set_xlabel(key_label(key))
     a1.set_title(title or f"the steady turn against {key_label(key)} (straight: no radius drawn)")
     return fig
+
+
+@styled
+def maneuver_path(result, title: str = "", *, ax=None):
+    """A maneuver's mass-centre path from above, coloured by time, with its one-period mean path.
+
+    Args:
+        result: ``rd.maneuver(...)``'s result.
+        title: The figure's title; default one naming the heading change and the minimum radius.
+        ax: The axes to draw on; default a new figure.
+
+    Returns:
+        The matplotlib Figure.
+    """
+    from matplotlib.collections import LineCollection
+
+    if ax is None:
+        fig = new_figure(6.4, 5.0)
+        ax = fig.subplots()
+    fig = ax.figure
+    s, se = result["summary"], result["series"]
+    t, x, z = se["t_s"], se["com_x_m"], se["com_z_m"]
+    pts = np.column_stack([x, z]).reshape(-1, 1, 2)
+    lines = LineCollection(np.concatenate([pts[:-1], pts[1:]], axis=1), array=0.5 * (t[1:] + t[:-1]),
+                           cmap="viridis", lw=1.6)
+    ax.add_collection(lines)
+    ax.plot(se["mean_path_x_m"], se["mean_path_z_m"], lw=0.8, color="0.3", ls="--", label="one-period mean path")
+    k = int(np.searchsorted(t, s["t_switch_s"]))
+    ax.plot(x[k], z[k], "o", ms=5, color="tab:red", label=f"switch at {s['t_switch_s']:.3g} s")
+    fig.colorbar(lines, ax=ax, label="t (s)")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("z (m, to starboard)")
+    ax.invert_yaxis()
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.autoscale_view()
+    ax.legend(loc="best", fontsize="small")
+    ax.set_title(title or (f"mass centre from above: {s['heading_change_final_deg']:+.0f} deg turned, minimum "
+                           f"radius {s['min_radius_m']:.3g} m ({s['min_radius_body_lengths']:.3g} body lengths)"),
+                 fontsize="medium")
+    return fig
+
+
+@styled
+def maneuver_lines(result, title: str = "", *, ax=None):
+    """A maneuver against time: the mean path's heading change and the head's, the speed, and the depth change.
+
+    Args:
+        result: ``rd.maneuver(...)``'s result.
+        title: The figure's title.
+        ax: Three axes to draw on; default a new figure.
+
+    Returns:
+        The matplotlib Figure.
+    """
+    if ax is None:
+        fig = new_figure(6.4, 6.4)
+        a1, a2, a3 = fig.subplots(3, 1, sharex=True)
+    else:
+        a1, a2, a3 = ax
+        fig = a1.figure
+    s, se = result["summary"], result["series"]
+    t = se["t_s"]
+    a1.plot(t, se["heading_change_deg"], lw=1.4, label="mean path")
+    a1.plot(t, se["head_heading_change_deg"], lw=0.7, alpha=0.8, label="head")
+    for level in (90, 180):
+        tt = s[f"time_to_{level}_deg_s"]
+        if np.isfinite(tt):
+            a1.axvline(s["t_switch_s"] + tt, color="0.6", lw=0.8, ls=":")
+    a1.set_ylabel("heading change (deg, +: port)")
+    a1.legend(loc="best", fontsize="small")
+    a2.plot(t, se["path_speed_m_s"], lw=1.2, color=style.joint_color(2))
+    a2.axhline(s["speed_before_m_s"], color="0.6", lw=0.8, ls="--")
+    a2.set_ylabel("mean path speed (m/s)")
+    a3.plot(t, se["depth_change_m"], lw=1.2, color=style.joint_color(3))
+    a3.set_ylabel("depth change (m, +: deeper)")
+    a3.set_xlabel("t (s)")
+    for a in (a1, a2, a3):
+        a.axvspan(s["t_switch_s"], s["t_switch_s"] + s["t_ramp_s"], color="0.85", lw=0)
+    a1.set_title(title or "the maneuver against time (shaded: the ramp)", fontsize="medium")
+    return fig

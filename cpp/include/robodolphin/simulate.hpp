@@ -20,6 +20,7 @@
 
 #include "robodolphin/actuator.hpp"
 #include "robodolphin/dynamics.hpp"
+#include "robodolphin/ramp.hpp"
 #include "robodolphin/spatial_robot.hpp"
 
 namespace robodolphin {
@@ -71,6 +72,8 @@ struct SimOptions {
   // Checked every 256 steps by the one-step methods and RK4 (and at every SUNDIALS output
   // or event): when it reads true the run throws SimulationError("interrupted at t = ...").
   const std::atomic<bool>* cancel = nullptr;
+  // A maneuver (spatial chains, prescribed mode; robodolphin/ramp.hpp): inactive (empty) by default.
+  InputRamp ramp;
 };
 
 // A spatial chain's run (dim = 3) has its own shapes: q S x (N+6), u and udot S x (N+5),

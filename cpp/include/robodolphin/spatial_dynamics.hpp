@@ -41,6 +41,13 @@ class SpatialDynamics {
   // The controller's hook: per scheduled input (flippers: starboard, port deflection, rad), or
   // nullptr for the schedules.  The array must outlive the evaluations.
   void set_controls(const double* controls) { motion_.controls = controls; }
+  // A maneuver's ramp (robodolphin/ramp.hpp; prescribed mode): its bias on the gait's joint angles
+  // and its flipper deflections.  nullptr: none.  The ramp must outlive the evaluations.
+  void set_ramp(const InputRamp* ramp) {
+    ramp_ = ramp && ramp->active() ? ramp : nullptr;
+    motion_.ramp = ramp_;
+    gait_t_ = std::numeric_limits<double>::quiet_NaN();
+  }
 
   void prescribed(double t, const double* y, const FourierGait& gait, hydro::Regime regime, double* ydot);
   // Both fixed branches a and b of the fluke at one state: a by a full evaluation, b from it by
@@ -109,6 +116,7 @@ class SpatialDynamics {
   bool track_power_ = true;
   double gait_t_ = std::numeric_limits<double>::quiet_NaN();
   unsigned long gait_cached_ = 0;
+  const InputRamp* ramp_ = nullptr;
   hydro::BlendSpec blend_;
 };
 

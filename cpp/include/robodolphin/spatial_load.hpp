@@ -14,6 +14,7 @@
 
 #include "robodolphin/hydro.hpp"
 #include "robodolphin/load.hpp"
+#include "robodolphin/ramp.hpp"
 #include "robodolphin/vec3.hpp"
 
 namespace robodolphin {
@@ -32,6 +33,8 @@ struct SpatialMotion {
   // The controller's hook (#21): set per scheduled input (the flippers' deflections, rad) to
   // override the schedules; nullptr: the schedules of the configuration.
   const double* controls = nullptr;
+  // A maneuver's ramp on the scheduled inputs (robodolphin/ramp.hpp), or nullptr.
+  const InputRamp* ramp = nullptr;
   Vec3 velocity(int i) const { return {vh[3 * i], vh[3 * i + 1], vh[3 * i + 2]}; }
   Vec3 mass_centre_velocity(int i) const { return {vg[3 * i], vg[3 * i + 1], vg[3 * i + 2]}; }
   Vec3 rate(int i) const { return {w[3 * i], w[3 * i + 1], w[3 * i + 2]}; }

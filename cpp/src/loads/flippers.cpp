@@ -47,7 +47,8 @@ void Flippers::apply(const SpatialMotion& m, SpatialLoads& out) const {
   const Vec3 v = m.velocity(0), w = m.rate(0);
   for (int k = 0; k < 2; ++k) {
     const Vec3 P = position(k);
-    const double delta = m.controls ? m.controls[k] : deflection(k, m.t, m.omega);
+    double delta = m.controls ? m.controls[k] : deflection(k, m.t, m.omega);
+    if (m.ramp && !m.controls && !m.ramp->flippers.empty()) delta += m.ramp->flippers[k] * m.ramp->value(m.t);
     out.add_force_at(0, force(v + cross(w, P), delta), P);
   }
 }
