@@ -205,6 +205,15 @@ def test_cli_report_quick(quick_report):
     assert "## Readings of the paper" in md and "| **paper** |" in md
     assert (out / "reconcile" / "reconcile.csv").is_file()
     assert doc["sections"] == list(report.NAMES) and set(doc["timing_s"]) >= set(report.NAMES)
+    # Turning (issue #20 item 4): the bias curve, the fastest tight turn, the C-turn, the dolphins' row.
+    tr = doc["turning"]
+    assert tr["curve"][0]["bias_deg"] == 0 and math.isinf(tr["curve"][0]["turn_radius_m"])
+    assert all(r["turn_rate_deg_s"] < 0 for r in tr["curve"][1:])  # a positive bias turns to starboard
+    best = tr["fastest_tight"]
+    assert best is None or (best["turn_radius_body_lengths"] <= tr["tight_body_lengths"] and best["within_torque_limits"])
+    assert tr["c_turn"]["speed_before_m_s"] == pytest.approx(tr["curve"][0]["speed_along_path_m_s"], rel=1e-9)
+    assert "## Turning" in md and "| live dolphins (issue #20) |" in md
+    assert is_png(out / "fig13_turn_vs_bias.png") and is_png(out / "fig14_c_turn.png")
 
 
 def test_cli_report_runs_the_sections_asked_for(tmp_path):

@@ -5,7 +5,8 @@ import pytest
 import robodolphin as rd
 from helpers import run_ok
 
-COMMANDS = ["simulate", "gait", "sweep", "optimize", "ks-study", "report", "animate", "reconcile", "feasibility"]
+COMMANDS = ["simulate", "gait", "sweep", "optimize", "ks-study", "report", "animate", "reconcile", "feasibility",
+            "maneuver"]
 
 
 def test_version():

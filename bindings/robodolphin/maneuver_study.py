@@ -34,9 +34,9 @@ YAW = 2  # the yaw joint's index in gait.bias_deg
 TIGHT_BODY_LENGTHS = 1.0  # a tight turn: radius at most one body length
 DOLPHIN = {"radius_body_lengths": (0.11, 0.20), "rate_deg_s": (450.0, 560.0)}
 GRIDS = {  # the bias curve, the search for the fastest tight turn, the C-turn's periods after the ramp
-    "quick": ((0.0, 10.0, 20.0), (30.0, 60.0), 12),
-    "default": ((0.0, 4.0, 8.0, 12.0, 16.0, 20.0), (30.0, 40.0, 50.0, 60.0), 24),
-    "full": (tuple(np.linspace(0.0, 20.0, 11)), tuple(np.linspace(25.0, 60.0, 8)), 40),
+    "quick": ((0.0, 10.0, 20.0), (30.0, 60.0), 80),
+    "default": ((0.0, 4.0, 8.0, 12.0, 16.0, 20.0), (30.0, 40.0, 50.0, 60.0), 300),
+    "full": (tuple(np.linspace(0.0, 20.0, 11)), tuple(np.linspace(25.0, 60.0, 8)), 500),
 }
 
 
@@ -101,15 +101,22 @@ def run(cfg: dict, size: str = "default") -> tuple[dict, dict]:
                                 "speed_before_m_s", "speed_min_m_s", "speed_final_m_s", "speed_lost_m_s",
                                 "speed_lost_percent", "late_turn_rate_deg_s", "warnings")}
     c_turn["bias_deg"] = c_bias
+    steady = next(r for r in candidates if r["bias_deg"] == c_bias)
+    c_turn["steady_turn_rate_deg_s"] = steady["turn_rate_deg_s"]
+    c_turn["steady_turn_radius_m"] = steady["turn_radius_m"]
+    c_turn["late_rate_relative_difference"] = abs(s["late_turn_rate_deg_s"] / steady["turn_rate_deg_s"] - 1)
+    c_turn["periods_after_ramp"] = after
     sec = {
         "axes": list(AXES), "body_length_m": body_length, "period_s": period,
         "tight_body_lengths": TIGHT_BODY_LENGTHS, "torque_limits_n_m": [limits[j] for j in pitch],
         "curve": curve, "search": candidates[len(curve):], "fastest_tight": best, "c_turn": c_turn,
         "dolphin": DOLPHIN, "wall_time_s": time.perf_counter() - t0,
     }
-    figs = {"fig13_turn_vs_bias": turn_against_bias(curve, body_length),
+    t180 = s["time_to_180_deg_s"]
+    t_max = s["t_switch_s"] + 2 * t180 if math.isfinite(t180) else None  # the turn, not the long settling after it
+    figs = {"fig13_turn_vs_bias": turn_against_bias(sorted(candidates, key=lambda r: r["bias_deg"]), body_length),
             "fig14_c_turn": figures.maneuver_path(m, f"C-turn from straight swimming to a {c_bias:g} deg yaw bias "
-                                                     "(mass centre from above)")}
+                                                     "(mass centre from above)", t_max=t_max)}
     return sec, figs
 
 
@@ -152,7 +159,11 @@ def turn_against_bias(rows, body_length: float, title: str = "", *, ax=None):
 
 
 def _f(x, nd=3) -> str:
-    return "not reached" if x is None or not math.isfinite(x) else fixed(x, nd)
+    return "inf" if x == math.inf else "-" if x is None or not math.isfinite(x) else fixed(x, nd)
+
+
+def _after(x) -> str:
+    return "(not reached)" if x is None or not math.isfinite(x) else f"after {fixed(x, 2)} s"
 
 
 def markdown(sec: dict) -> list[str]:
@@ -183,11 +194,15 @@ def markdown(sec: dict) -> list[str]:
     c = sec["c_turn"]
     lines += ["", f"**A C-turn** from straight steady swimming: the yaw bias ramped from 0 to {c['bias_deg']:g} deg "
                   f"at t = {c['t_switch_s']:.3g} s over {c['t_ramp_s']:.3g} s (docs/model.md §15.12, the figures on "
-                  f"the one-period mean path of the mass centre): 90 deg turned after {_f(c['time_to_90_deg_s'])} s, "
-                  f"180 deg after {_f(c['time_to_180_deg_s'])} s; minimum radius {_f(c['min_radius_m'])} m "
-                  f"({_f(c['min_radius_body_lengths'])} body lengths); speed {_f(c['speed_before_m_s'], 4)} m/s "
-                  f"before, {_f(c['speed_min_m_s'], 4)} m/s at least, {_f(c['speed_lost_percent'], 1)} % lost; "
-                  f"late turn rate {_f(abs(c['late_turn_rate_deg_s']))} deg/s. `fig14_c_turn.png`."]
+                  f"the one-period mean path of the mass centre, {c['periods_after_ramp']} periods after the ramp): 90 deg "
+                  f"turned {_after(c['time_to_90_deg_s'])}, 180 deg {_after(c['time_to_180_deg_s'])}; minimum "
+                  f"radius {_f(c['min_radius_m'], 4)} m ({_f(c['min_radius_body_lengths'], 4)} body lengths); speed "
+                  f"{_f(c['speed_before_m_s'], 4)} m/s before, {_f(c['speed_min_m_s'], 4)} m/s at least, "
+                  f"{_f(c['speed_final_m_s'], 4)} m/s at the end, {_f(c['speed_lost_percent'], 1)} % lost. Its late "
+                  f"turn rate, {_f(abs(c['late_turn_rate_deg_s']))} deg/s over the last two periods, is the steady "
+                  f"turn solver's {_f(abs(c['steady_turn_rate_deg_s']))} deg/s to "
+                  f"{c['late_rate_relative_difference']:.1e} (relative; the transient decays slowly without "
+                  "flippers). `fig14_c_turn.png`."]
     lines += [f"  Warning: {w}" for w in c["warnings"]]
     d = sec["dolphin"]
     rb, rr = d["radius_body_lengths"], d["rate_deg_s"]
@@ -199,8 +214,13 @@ def markdown(sec: dict) -> list[str]:
     lines.append(f"| this robot, C-turn to {c['bias_deg']:g} deg (minimum radius, late rate) | "
                  f"{_f(c['min_radius_body_lengths'])} | {_f(abs(c['late_turn_rate_deg_s']))} |")
     rate = abs(best["turn_rate_deg_s"]) if best else abs(c["late_turn_rate_deg_s"])
+    straight = sec["curve"][0]["speed_along_path_m_s"] if sec["curve"][0]["bias_deg"] == 0.0 else math.nan
+    tight = (f" Its tightest steady turn ({_f(best['turn_radius_body_lengths'])} body lengths) is as tight as a "
+             f"dolphin's or tighter, but at {_f(best['speed_along_path_m_s'], 4)} m/s, "
+             f"{100 * best['speed_along_path_m_s'] / straight:.0f} % of its straight speed: it turns on the spot."
+             if best and math.isfinite(straight) else "")
     lines += ["", f"The robot is far from the animal in rate: at best {_f(rate, 1)} deg/s, {rr[0] / rate:.0f} to "
-                  f"{rr[1] / rate:.0f} times slower than a dolphin, even where its radius is as tight. A steady "
+                  f"{rr[1] / rate:.0f} times slower than a dolphin.{tight} A steady "
                   "turn's rate is its path speed over its radius, and the statically bent body loses its speed as it "
                   "bends: the pitch wave keeps its amplitude and the yaw joint only holds a bend, so the tighter "
                   "turn is also the slower swim. A dolphin's C-turn is a fast, whole-body flexion from speed, "

@@ -139,13 +139,14 @@ def turn_lines(ds, title: str = "", *, ax=None):
 
 
 @styled
-def maneuver_path(result, title: str = "", *, ax=None):
+def maneuver_path(result, title: str = "", *, ax=None, t_max: float | None = None):
     """A maneuver's mass-centre path from above, coloured by time, with its one-period mean path.
 
     Args:
         result: ``rd.maneuver(...)``'s result.
         title: The figure's title; default one naming the heading change and the minimum radius.
         ax: The axes to draw on; default a new figure.
+        t_max: Draw the samples up to this time (s); default all.
 
     Returns:
         The matplotlib Figure.
@@ -157,14 +158,16 @@ def maneuver_path(result, title: str = "", *, ax=None):
         ax = fig.subplots()
     fig = ax.figure
     s, se = result["summary"], result["series"]
-    t, x, z = se["t_s"], se["com_x_m"], se["com_z_m"]
+    keep = slice(None) if t_max is None else se["t_s"] <= t_max
+    t, x, z = se["t_s"][keep], se["com_x_m"][keep], se["com_z_m"][keep]
     pts = np.column_stack([x, z]).reshape(-1, 1, 2)
     lines = LineCollection(np.concatenate([pts[:-1], pts[1:]], axis=1), array=0.5 * (t[1:] + t[:-1]),
-                           cmap="viridis", lw=1.6)
+                           cmap="viridis", lw=2.2, zorder=3)
     ax.add_collection(lines)
-    ax.plot(se["mean_path_x_m"], se["mean_path_z_m"], lw=0.8, color="0.3", ls="--", label="one-period mean path")
+    ax.plot(se["mean_path_x_m"][keep], se["mean_path_z_m"][keep], lw=0.6, color="k", ls="--", zorder=4,
+            label="one-period mean path")
     k = int(np.searchsorted(t, s["t_switch_s"]))
-    ax.plot(x[k], z[k], "o", ms=5, color="tab:red", label=f"switch at {s['t_switch_s']:.3g} s")
+    ax.plot(x[k], z[k], "o", ms=5, color="tab:red", zorder=5, label=f"switch at {s['t_switch_s']:.3g} s")
     fig.colorbar(lines, ax=ax, label="t (s)")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("z (m, to starboard)")
