@@ -240,3 +240,21 @@ def test_cli_bad_inputs_exit_2(tmp_path, argv, match):
     p = run_cli(["maneuver", "--config", str(path), *argv])
     assert p.returncode == 2, p.stderr
     assert match in p.stderr and len(p.stderr.strip().splitlines()) == 1
+
+
+def test_the_figures_return_a_figure_and_use_the_given_axes(c_turns):
+    from matplotlib.figure import Figure
+
+    from robodolphin import figures
+
+    m = c_turns[15.0]
+    fig = figures.maneuver_path(m)
+    assert isinstance(fig, Figure) and fig.axes[0].collections
+    host = figures.new_figure()
+    ax = host.add_subplot(111)
+    assert figures.maneuver_path(m, ax=ax, t_max=1.0) is host and ax.collections
+    fig = figures.maneuver_lines(m)
+    assert isinstance(fig, Figure) and len(fig.axes) == 3
+    host = figures.new_figure()
+    axes = host.subplots(3, 1)
+    assert figures.maneuver_lines(m, ax=axes) is host and all(a.lines for a in axes)
