@@ -207,7 +207,7 @@ def test_cli_report_quick(quick_report):
     assert doc["sections"] == list(report.NAMES) and set(doc["timing_s"]) >= set(report.NAMES)
     # Turning (issue #20 item 4): the bias curve, the fastest tight turn, the C-turn, the dolphins' row.
     tr = doc["turning"]
-    assert tr["curve"][0]["bias_deg"] == 0 and math.isinf(tr["curve"][0]["turn_radius_m"])
+    assert tr["curve"][0]["bias_deg"] == 0 and tr["curve"][0]["turn_radius_m"] is None  # straight: inf, null in JSON
     assert all(r["turn_rate_deg_s"] < 0 for r in tr["curve"][1:])  # a positive bias turns to starboard
     best = tr["fastest_tight"]
     assert best is None or (best["turn_radius_body_lengths"] <= tr["tight_body_lengths"] and best["within_torque_limits"])
