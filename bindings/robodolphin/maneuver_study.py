@@ -189,6 +189,14 @@ def markdown(sec: dict) -> list[str]:
         lines[-1] += (f"The fastest is at {best['bias_deg']:g} deg: {_f(abs(best['turn_rate_deg_s']))} deg/s on "
                       f"{_f(best['turn_radius_m'])} m ({_f(best['turn_radius_body_lengths'])} body lengths) at "
                       f"{_f(best['speed_along_path_m_s'], 4)} m/s.")
+        top = max(r["bias_deg"] for r in sec["curve"] + sec["search"])
+        binding = [r for r in sec["curve"] + sec["search"] if not r["within_torque_limits"]]
+        if best["bias_deg"] == top:
+            where = ", ".join(f"{r['bias_deg']:g}" for r in binding)
+            lines[-1] += (" That is the searched range's edge: the rate still grows with the bias there, so the "
+                          "bias's own range (the joint's travel, which the configuration does not know) decides, "
+                          "not a torque limit" + (f" (the limits bind only at {where} deg, where the pitch joints "
+                                                  "work harder than straight)." if binding else "."))
     else:
         lines[-1] += "No searched bias gives a tight turn within the limits."
     c = sec["c_turn"]
