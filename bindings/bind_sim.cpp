@@ -31,23 +31,27 @@ void bind_options(py::module_& m) {
   m.def("integrators", &integrators, py::return_value_policy::reference, "The integrator registry, in order.");
 
   py::class_<InputRamp>(m, "InputRamp",
-                        "A maneuver's ramp (docs/model.md §15.12): bias (rad per joint) and flippers (rad, "
-                        "starboard and port) added times s((t - start) / duration), s the quintic smootherstep.")
+                        "A maneuver's ramp (docs/model.md §15.12): bias (rad per joint), flippers (rad, starboard and "
+                        "port) and buoyancy (N per link, up) added times s((t - start) / duration), s the quintic "
+                        "smootherstep.")
       .def(py::init<>())
-      .def(py::init([](double start, double duration, std::vector<double> bias, std::vector<double> flippers) {
+      .def(py::init([](double start, double duration, std::vector<double> bias, std::vector<double> flippers,
+                       std::vector<double> buoyancy) {
              InputRamp r;
              r.start = start;
              r.duration = duration;
              r.bias = std::move(bias);
              r.flippers = std::move(flippers);
+             r.buoyancy = std::move(buoyancy);
              return r;
            }),
            py::arg("start"), py::arg("duration"), py::arg("bias") = std::vector<double>{},
-           py::arg("flippers") = std::vector<double>{})
+           py::arg("flippers") = std::vector<double>{}, py::arg("buoyancy") = std::vector<double>{})
       .def_readwrite("start", &InputRamp::start)
       .def_readwrite("duration", &InputRamp::duration)
       .def_readwrite("bias", &InputRamp::bias)
       .def_readwrite("flippers", &InputRamp::flippers)
+      .def_readwrite("buoyancy", &InputRamp::buoyancy)
       .def_property_readonly("active", &InputRamp::active)
       .def("value", &InputRamp::value, py::arg("t"), "s at time t (1)")
       .def(

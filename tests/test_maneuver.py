@@ -24,7 +24,7 @@ import pytest
 
 import robodolphin as rd
 from robodolphin import _core, config, robots
-from robodolphin.maneuver import maneuver, window_mean
+from robodolphin.maneuver import input_ramp, maneuver, steering_config, window_mean
 from helpers import run_ok, run_cli
 
 AXES = ("pitch", "yaw", "pitch")
@@ -91,6 +91,37 @@ def test_the_ramp_moves_the_joint_bias_continuously(cfg, robot, period):
     plain = _core.simulate(robot, g, periods=3, sample_times=ts.tolist())
     yaw = np.asarray(run.q)[:, 8] - np.asarray(plain.q)[:, 8]  # the gait's yaw profile is the same in both
     np.testing.assert_allclose(yaw, [b * ramp.value(t) for t in ts], atol=1e-14)
+
+
+@pytest.mark.parametrize("to", [{"gait.bias_deg[1]": 9.0},
+                                {"flippers.starboard_deg[0]": 4.0, "flippers.port_deg[0]": -2.0},
+                                {"hydro.volume[0]": 0.0006}], ids=["bias", "flippers", "volume"])
+def test_after_the_ramp_the_run_is_the_maneuver_configurations(period, to):
+    """Once s = 1 the ramped right-hand side is the maneuver configuration's own: continued from one state,
+    the ramped run and a run of the maneuver's robot and gait (no ramp) agree to round-off (1e-9)."""
+    cfg = spatial_cfg()
+    cfg_to = steering_config(cfg, to)
+    robot, robot_to = rd.config_robot(cfg), rd.config_robot(cfg_to)
+    g, g_to = config.core_gait(config.gait(cfg)), config.core_gait(config.gait(cfg_to))
+    ramp = input_ramp(cfg, cfg_to, 0.2 * period, 0.5 * period, robot.links - 1)
+    first = _core.simulate(robot, g, periods=1, samples_per_period=4, ramp=ramp)
+    y1 = list(first.y_end)
+    a = _core.simulate(robot, g, periods=2, samples_per_period=10, t0=period, y0=y1, ramp=ramp)
+    b = _core.simulate(robot_to, g_to, periods=2, samples_per_period=10, t0=period, y0=y1)
+    np.testing.assert_allclose(np.asarray(a.q), np.asarray(b.q), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(np.asarray(a.tau), np.asarray(b.tau), rtol=0, atol=1e-9)
+    plain = _core.simulate(robot, g, periods=2, samples_per_period=10, t0=period, y0=y1)
+    assert np.abs(np.asarray(plain.q) - np.asarray(b.q)).max() > 1e-6  # the inputs did change the motion
+
+
+def test_more_buoyancy_in_the_head_makes_it_rise(cfg, robot, period):
+    v0 = cfg["robot"]["mass"][0] / cfg["hydro"]["rho"]
+    m = maneuver(cfg, {"hydro.volume[0]": 1.05 * v0}, t_switch=period, t_ramp=0.5 * period, after=4 * period,
+                 robot=robot, samples_per_period=20)
+    s = m["summary"]
+    assert s["buoyancy_change_n"][0] == pytest.approx(0.05 * cfg["robot"]["mass"][0] * cfg["hydro"]["g"], rel=1e-12)
+    assert s["buoyancy_change_n"][1:] == [0.0] * (robot.links - 1)
+    assert s["depth_change_final_m"] < 0 and s["path_pitch_final_deg"] > 0
 
 
 @pytest.fixture(scope="module")
@@ -197,6 +228,7 @@ def test_window_mean_is_exact_on_a_sinusoid():
     (dict(to={"gait.bias_deg[1]": 1e3}), r"gait.bias_deg\[1\] must be in"),
     (dict(to={"gait.bias_deg[1]": math.inf}), "must be a finite number"),
     (dict(to={"gait.bias_deg[7]": 1.0}), "gait.bias_deg"),
+    (dict(to={"hydro.volume[0]": -1.0}), "hydro.volume"),
 ])
 def test_bad_inputs_are_named(cfg, kwargs, match):
     with pytest.raises(ValueError, match=match):

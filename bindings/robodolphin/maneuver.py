@@ -4,7 +4,8 @@
 The robot starts on its straight steady cycle (the spatial steady solver, ``robodolphin.turn``),
 at gait phase 0, O1 at the origin, heading 0.  At ``t_switch`` its steering inputs (a joint's bias
 ``gait.bias_deg[j]``, the flippers' constant deflections ``flippers.starboard_deg[0]`` and
-``flippers.port_deg[0]``) leave their configured values for the maneuver's over ``t_ramp``, by
+``flippers.port_deg[0]``, a link's displaced volume ``hydro.volume[i]``: its net buoyancy) leave their
+configured values for the maneuver's over ``t_ramp``, by
 the quintic smootherstep ``s(x) = 10 x^3 - 15 x^4 + 6 x^5`` evaluated inside the core's
 right-hand side (``_core.InputRamp``: one run, no restart).
 
@@ -47,7 +48,7 @@ MAX_AFTER_PERIODS = 500.0    # the run goes on at most 500 T after the ramp
 MIN_AFTER_PERIODS = 2.0      # and at least 2 T (one for the window's half-periods, one to measure)
 MAX_SAMPLES_PER_PERIOD = 1000
 LATE_PERIODS = 2
-_STEER = re.compile(r"^(gait\.bias_deg\[\d+\]|flippers\.starboard_deg\[0\]|flippers\.port_deg\[0\])$")
+_STEER = re.compile(r"^(gait\.bias_deg\[\d+\]|flippers\.starboard_deg\[0\]|flippers\.port_deg\[0\]|hydro\.volume\[\d+\])$")
 
 
 def _number(name: str, value: Any, lo: float, hi: float, *, open_lo: bool = False, unit: str = "s") -> float:
@@ -70,11 +71,17 @@ def steering_config(cfg: dict, to: Mapping[str, float]) -> dict:
     for key, value in to.items():
         if not isinstance(key, str) or not _STEER.match(key.strip()):
             raise ValueError(f"maneuver key {key!r} is not a steering key: gait.bias_deg[j] (deg), "
-                             "flippers.starboard_deg[0] or flippers.port_deg[0] (deg, the constant deflection)")
+                             "flippers.starboard_deg[0] or flippers.port_deg[0] (deg, the constant deflection), "
+                             "hydro.volume[i] (m^3, link i's displaced volume: its net buoyancy)")
+        unit = "m^3" if key.startswith("hydro") else "deg"
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise ValueError(f"maneuver value of {key} must be a finite number (deg), got {value!r}")
+            raise ValueError(f"maneuver value of {key} must be a finite number ({unit}), got {value!r}")
         if key.startswith("flippers") and not out["flippers"]["enabled"]:
             raise ValueError(f"maneuver key {key} needs the flippers: set flippers.enabled = true")
+        if key.startswith("hydro"):
+            if not out["hydro"]["buoyancy"]:
+                raise ValueError(f"maneuver key {key} needs gravity and buoyancy: set hydro.buoyancy = true")
+            out["hydro"]["volume"] = _volumes(out).tolist()  # [] is the rule, every link neutral: its values
         _keys.set_value(out, key.strip(), float(value))
     try:
         _config.validate(out)
@@ -92,12 +99,21 @@ def _flippers_rad(cfg: dict) -> np.ndarray:
     return np.radians([float((f["starboard_deg"] or [0.0])[0]), float((f["port_deg"] or [0.0])[0])])
 
 
+def _volumes(cfg: dict) -> np.ndarray:
+    v = cfg["hydro"]["volume"]
+    return np.asarray(v, dtype=float) if v else np.asarray(cfg["robot"]["mass"], dtype=float) / cfg["hydro"]["rho"]
+
+
 def input_ramp(cfg: dict, cfg_to: dict, t_switch: float, t_ramp: float, joints: int) -> "_core.InputRamp":
-    """The core's ramp from ``cfg``'s steering inputs to ``cfg_to``'s (rad), over [t_switch, t_switch + t_ramp]."""
+    """The core's ramp from ``cfg``'s steering inputs to ``cfg_to``'s (bias and flippers in rad, net buoyancy
+    ``rho g dV`` in N per link), over [t_switch, t_switch + t_ramp]."""
     bias = _bias_rad(cfg_to, joints) - _bias_rad(cfg, joints)
     flippers = _flippers_rad(cfg_to) - _flippers_rad(cfg)
-    return _core.InputRamp(t_switch, t_ramp, bias.tolist() if bias.any() or not flippers.any() else [],
-                           flippers.tolist() if flippers.any() else [])
+    h = cfg["hydro"]
+    buoyancy = h["rho"] * h["g"] * (_volumes(cfg_to) - _volumes(cfg)) if h["buoyancy"] else np.zeros(1)
+    none = not (flippers.any() or buoyancy.any())
+    return _core.InputRamp(t_switch, t_ramp, bias.tolist() if bias.any() or none else [],
+                           flippers.tolist() if flippers.any() else [], buoyancy.tolist() if buoyancy.any() else [])
 
 
 def mass_centre(res, masses) -> np.ndarray:
@@ -135,7 +151,8 @@ def maneuver(cfg: dict | None = None, to: Mapping[str, float] | None = None, *, 
     Args:
         cfg: A spatial configuration (the straight gait; ``robot.joint_axes`` set).
         to: The maneuver's steering values by key: ``gait.bias_deg[j]``, ``flippers.starboard_deg[0]``,
-            ``flippers.port_deg[0]`` (deg); ``{}`` keeps every input (a straight control run).
+            ``flippers.port_deg[0]`` (deg), ``hydro.volume[i]`` (m^3: link i's net buoyancy); ``{}`` keeps every
+            input (a straight control run).
         t_switch: When the ramp starts (s), in [0, 200 T]; default 2 T.
         t_ramp: The ramp's duration (s), in (0, 20 T]; default T / 2.  A step (0) is refused: a jump in
             a prescribed joint angle is an impulse the prescribed-motion model cannot take.
@@ -246,6 +263,7 @@ def analyse(res, masses, period: float, spp: int, t_switch: float, t_ramp: float
         "t_switch_s": t_switch, "t_ramp_s": t_ramp, "duration_s": float(t[-1] - t[0]), "period_s": period,
         "ramp": "quintic smootherstep s(x) = 10x^3 - 15x^4 + 6x^5 (C2), x = (t - t_switch) / t_ramp",
         "bias_change_deg": np.degrees(ramp.bias).tolist(), "flipper_change_deg": np.degrees(ramp.flippers).tolist(),
+        "buoyancy_change_n": list(ramp.buoyancy),
         "heading_change_final_deg": float(dpsi[-1]),
         "head_heading_change_final_deg": float(head_change[-1]),
         "time_to_90_deg_s": times[90], "time_to_180_deg_s": times[180],

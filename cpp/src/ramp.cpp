@@ -21,6 +21,14 @@ void InputRamp::check(int joints) const {
     if (!std::isfinite(v)) throw std::invalid_argument("ramp bias must be finite");
   for (double v : flippers)
     if (!std::isfinite(v)) throw std::invalid_argument("ramp flippers must be finite");
+  for (double v : buoyancy)
+    if (!std::isfinite(v)) throw std::invalid_argument("ramp buoyancy must be finite");
+}
+
+void InputRamp::check_links(int links) const {
+  if (!buoyancy.empty() && buoyancy.size() != static_cast<std::size_t>(links))
+    throw std::invalid_argument("ramp buoyancy needs one entry per link (" + std::to_string(links) + "), got " +
+                                std::to_string(buoyancy.size()));
 }
 
 void InputRamp::blend(double t, double& s, double& s_dot, double& s_ddot) const {

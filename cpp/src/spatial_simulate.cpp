@@ -60,6 +60,7 @@ void validate(const SpatialRobot& robot, const FourierGait& gait, const SimOptio
   if (opt.ramp.active()) {
     if (torques) throw std::invalid_argument("a maneuver ramp needs the prescribed mode (no torques)");
     opt.ramp.check(n - 1);
+    opt.ramp.check_links(n);
   }
 }
 

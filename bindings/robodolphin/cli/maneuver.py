@@ -24,7 +24,7 @@ def _to(items) -> dict[str, float]:
         try:
             out[key.strip()] = float(value)
         except ValueError:
-            raise _config.ConfigError(f"--to {key.strip()}: {value!r} is not a number (deg)") from None
+            raise _config.ConfigError(f"--to {key.strip()}: {value!r} is not a number") from None
     return out
 
 
@@ -85,8 +85,9 @@ def add_parsers(sub) -> None:
     add_common(p)
     add_format(p)
     p.add_argument("--to", metavar="KEY=VALUE", action="append", default=[],
-                   help="a steering input's maneuver value (deg): gait.bias_deg[j], flippers.starboard_deg[0], "
-                        "flippers.port_deg[0] (repeatable; the straight values are the configuration's)")
+                   help="a steering input's maneuver value: gait.bias_deg[j], flippers.starboard_deg[0], "
+                        "flippers.port_deg[0] (deg), hydro.volume[i] (m^3, link i's net buoyancy) (repeatable; the "
+                        "straight values are the configuration's)")
     p.add_argument("--t-switch", type=float, default=None, metavar="S",
                    help="when the ramp starts (s, in [0, 200 periods]; default 2 periods)")
     p.add_argument("--t-ramp", type=float, default=None, metavar="S",

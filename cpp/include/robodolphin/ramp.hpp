@@ -20,10 +20,13 @@ struct InputRamp {
   std::vector<double> bias;
   // The flippers' deflection change (starboard, port), rad, added to their schedules; empty: none.
   std::vector<double> flippers;
+  // Per link, N: the net buoyancy's change rho g dV_i (hydro.volume's), up at B_i; empty: none.
+  std::vector<double> buoyancy;
 
-  bool active() const { return !bias.empty() || !flippers.empty(); }
+  bool active() const { return !bias.empty() || !flippers.empty() || !buoyancy.empty(); }
   // Throws std::invalid_argument naming the field and its range (joints: the gait's).
   void check(int joints) const;
+  void check_links(int links) const;
   // s and its time derivatives at t (1/s, 1/s^2).
   void blend(double t, double& s, double& s_dot, double& s_ddot) const;
   double value(double t) const;

@@ -26,6 +26,17 @@ void GravityBuoyancy::apply(const SpatialMotion& m, SpatialLoads& out) const {
     out.add_force(i, f);
     out.add_moment(i, t);
   }
+  if (m.ramp && !m.ramp->buoyancy.empty()) {
+    const double s = m.ramp->value(m.t);
+    for (std::size_t i = 0; i < links_.size(); ++i) {
+      const double db = m.ramp->buoyancy[i];
+      if (db == 0.0) continue;
+      const Link& l = links_[i];
+      const Vec3 f = (db * s) * m.up(static_cast<int>(i));
+      out.add_force(static_cast<int>(i), f);
+      out.add_moment(static_cast<int>(i), cross(l.arm + l.centre, f));
+    }
+  }
 }
 
 void GravityBuoyancy::entries(int, std::vector<int>& out) const {

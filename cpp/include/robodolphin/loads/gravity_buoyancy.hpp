@@ -9,6 +9,8 @@
 // head, 0 for the other links).  With the rules this is the planar head buoyancy moment of §5.4 in
 // pitch, -m_1 g d sin(phi_1), and its roll twin; net buoyancy (a volume above or below the rule)
 // makes the robot rise or sink.  hydro.buoyancy = false: no weight and no buoyancy (they cancel).
+// A maneuver's ramp (robodolphin/ramp.hpp) adds dB_i s(t) Y_i at B_i (a volume change rho g dV_i):
+//   dF_i = dB_i s Y_i,   dT_i = ((G_i - H_i) + b_i) x dF_i.
 #pragma once
 
 #include <vector>
@@ -27,7 +29,8 @@ class GravityBuoyancy : public SpatialLoad {
   };
   GravityBuoyancy(bool on, std::vector<Link> links);
   const char* name() const override { return "gravity_buoyancy"; }
-  bool applies_force() const override { return on_ && !active_.empty(); }
+  // On even when no link is active, for a maneuver's buoyancy ramp (which adds nothing otherwise).
+  bool applies_force() const override { return on_; }
   void apply(const SpatialMotion& m, SpatialLoads& out) const override;
   void entries(int links, std::vector<int>& out) const override;
   // Link i's (force, moment) at H_i in A_i for N's vertical Y in A_i.
