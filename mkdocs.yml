@@ -96,6 +96,7 @@ nav:
       - Command line: command-line.md
       - Python API: python.md
       - Quick-start notebook: quickstart.ipynb
+      - Gymnasium environment: envs.md
   - Model:
       - In short: assumptions.md
       - The model: model.md

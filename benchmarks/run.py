@@ -22,6 +22,8 @@ Sections (benchmarks/sections/, one module each; see benchmarks/README.md):
      compiled-in one
   l  spatial models: emission time and operations per N (and KanesMethod's
      reference), the 5-link spatial kernels + head solve against the planar ones
+  n  the Gymnasium environment robodolphin/Swim-v0 against MuJoCo's Swimmer-v5
+     at the same control step: steps and simulated seconds per wall second
 
 Writes OUT/YYYY-MM-DD.json, OUT/YYYY-MM-DD.md and OUT/latest.json. Nothing
 here fails on slowness; a section that raises is recorded with its error and

@@ -63,4 +63,5 @@ PYBIND11_MODULE(_core, m) {
   bind::bind_spatial(m);
   bind::bind_actuators(m);
   bind::bind_simulation(m);
+  bind::bind_env(m);
 }

@@ -154,5 +154,6 @@ void bind_robot(py::module_& m);
 void bind_actuators(py::module_& m);
 void bind_simulation(py::module_& m);
 void bind_spatial(py::module_& m);
+void bind_env(py::module_& m);
 
 }  // namespace robodolphin::bind

@@ -1,0 +1,131 @@
+"""Benchmark section n: the Gymnasium environment robodolphin/Swim-v0 against Gymnasium's MuJoCo
+Swimmer-v5 at the same control step (benchmarks/README.md).
+
+Both environments are stepped by the same Python loop with actions drawn uniformly from their action
+spaces (seeded), unwrapped (the environment's own step; no TimeLimit/checker wrappers), episodes
+reset when they end.  Swimmer-v5's control step is frame_skip 4 x timestep 0.01 s = 0.04 s; Swim-v0
+runs at that dt.  Figures: environment steps per wall second and simulated seconds per wall second,
+and their ratio (target: Swim-v0 >= 3x per simulated second); then B = 8 environments: SwimVectorEnv
+(one C++ call per step, 1 and 2 threads) against SyncVectorEnv of 8 Swimmer-v5.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from common import median, timed
+
+KEY = "n_swim_env"
+TITLE = "Gymnasium environment vs MuJoCo Swimmer-v5"
+
+
+def _loop(env, steps: int, seed: int = 0):
+    env.action_space.seed(seed)
+    env.reset(seed=seed)
+    acts = [env.action_space.sample() for _ in range(steps)]
+
+    def go():
+        env.reset(seed=seed)
+        for a in acts:
+            _, _, term, trunc, _ = env.step(a)
+            if term or trunc:
+                env.reset()
+    return go
+
+
+def _vec_loop(env, steps: int, seed: int = 0):
+    env.action_space.seed(seed)
+    acts = [env.action_space.sample() for _ in range(steps)]
+
+    def go():
+        env.reset(seed=seed)
+        for a in acts:
+            env.step(a)
+    return go
+
+
+def _rate(go, steps: int, repeats: int, dt: float, lanes: int = 1):
+    runs = [timed(go)[:2] for _ in range(repeats)]
+    wall = median([r[0] for r in runs])
+    return {"wall_s": wall, "steps_per_s": lanes * steps / wall, "sim_s_per_wall_s": lanes * steps * dt / wall,
+            "cpu_s": median([r[1] for r in runs])}
+
+
+def run(S, quick: bool, nproc: int = 1) -> dict:
+    import gymnasium
+
+    import robodolphin.envs  # noqa: F401  (registers robodolphin/Swim-v0)
+    from robodolphin.envs import SwimEnv, SwimVectorEnv
+
+    steps = 100 if quick else 1500
+    repeats = 1 if quick else 3
+    out: dict = {"steps": steps, "repeats": repeats, "policy": "uniform random actions (seeded)"}
+    ours = SwimEnv()
+    dt = ours.config.dt
+    go = _loop(ours, steps)
+    go()  # warm-up
+    out["swim"] = _rate(go, steps, repeats, dt)
+    # What the integrator does per control step (the same actions, one more pass).
+    evals, isteps = [], []
+    stepper = ours._stepper
+    stepper.reset(ours.config.initial_state(np.random.default_rng(0)))
+    rng = np.random.default_rng(1)
+    for _ in range(min(steps, 300)):
+        info = stepper.step(rng.uniform(-ours.config.torque_limit, ours.config.torque_limit))
+        evals.append(info.rhs_evals)
+        isteps.append(info.steps)
+    out["swim"]["rhs_evals_per_step"] = float(np.mean(evals))
+    out["swim"]["integrator_steps_per_step"] = float(np.mean(isteps))
+    out["dt"] = dt
+    figures = [["Swim-v0, 1 env (dopri5 rtol 1e-8, dt 0.04 s)",
+                f"{out['swim']['steps_per_s']:.0f} steps/s, {out['swim']['sim_s_per_wall_s']:.0f} simulated s per wall s "
+                f"({out['swim']['integrator_steps_per_step']:.1f} integrator steps, "
+                f"{out['swim']['rhs_evals_per_step']:.0f} RHS per control step)"]]
+    loose = SwimEnv(rtol=1e-6, atol=1e-8)
+    go = _loop(loose, steps)
+    go()
+    out["swim_rtol_1e-6"] = _rate(go, steps, repeats, dt)
+    figures.append(["Swim-v0, 1 env, rtol 1e-6",
+                    f"{out['swim_rtol_1e-6']['steps_per_s']:.0f} steps/s, "
+                    f"{out['swim_rtol_1e-6']['sim_s_per_wall_s']:.0f} simulated s per wall s"])
+    B = 8
+    for threads in (1, 2):
+        venv = SwimVectorEnv(B, threads=threads)
+        go = _vec_loop(venv, max(steps // B, 10))
+        go()
+        out[f"swim_vec{B}_threads{threads}"] = _rate(go, max(steps // B, 10), repeats, dt, lanes=B)
+        r = out[f"swim_vec{B}_threads{threads}"]
+        figures.append([f"SwimVectorEnv, {B} envs, {threads} thread(s)",
+                        f"{r['steps_per_s']:.0f} env steps/s, {r['sim_s_per_wall_s']:.0f} simulated s per wall s"])
+    try:
+        import mujoco  # noqa: F401
+        swimmer = gymnasium.make("Swimmer-v5").unwrapped
+    except Exception as e:  # noqa: BLE001 - the peer is optional (bash scripts/run.sh bench installs it)
+        out["swimmer"] = {"available": False, "reason": repr(e)}
+        figures.append(["Swimmer-v5 (MuJoCo)", f"not available ({e!r}); no ratio"])
+        out["figures"] = figures
+        return out
+    sdt = float(swimmer.dt)
+    out["swimmer_dt"] = sdt
+    go = _loop(swimmer, steps)
+    go()
+    out["swimmer"] = _rate(go, steps, repeats, sdt)
+    out["swimmer"]["mujoco"] = mujoco.__version__
+    sw = out["swimmer"]
+    figures.append([f"Swimmer-v5 (MuJoCo {mujoco.__version__}), 1 env, dt {sdt:g} s",
+                    f"{sw['steps_per_s']:.0f} steps/s, {sw['sim_s_per_wall_s']:.0f} simulated s per wall s"])
+    ratio = out["swim"]["sim_s_per_wall_s"] / sw["sim_s_per_wall_s"]
+    out["ratio_per_simulated_second"] = ratio
+    figures.append(["Swim-v0 / Swimmer-v5, simulated s per wall s (target >= 3)",
+                    f"{ratio:.2f}x (rtol 1e-6: {out['swim_rtol_1e-6']['sim_s_per_wall_s'] / sw['sim_s_per_wall_s']:.2f}x)"])
+    sync = gymnasium.vector.SyncVectorEnv([lambda: gymnasium.make("Swimmer-v5").unwrapped for _ in range(B)])
+    go = _vec_loop(sync, max(steps // B, 10))
+    go()
+    out[f"swimmer_sync{B}"] = _rate(go, max(steps // B, 10), repeats, sdt, lanes=B)
+    r = out[f"swimmer_sync{B}"]
+    figures.append([f"SyncVectorEnv of {B} Swimmer-v5",
+                    f"{r['steps_per_s']:.0f} env steps/s, {r['sim_s_per_wall_s']:.0f} simulated s per wall s; "
+                    f"SwimVectorEnv 1 thread / it: "
+                    f"{out[f'swim_vec{B}_threads1']['sim_s_per_wall_s'] / r['sim_s_per_wall_s']:.2f}x"])
+    out["figures"] = figures
+    return out

@@ -1,0 +1,145 @@
+// The control-step API (robodolphin/stepper.hpp, docs/model.md §17): one environment
+// (TorqueStepper) and B of them stepped in one call (StepperBatch), for robodolphin.envs.
+// Every step releases the GIL.
+#include "robodolphin/stepper.hpp"
+
+#include "bind.hpp"
+
+namespace robodolphin::bind {
+namespace {
+
+StepperOptions options(double dt, const std::vector<double>& torque_limit, double rtol, double atol, double max_step,
+                       long max_steps) {
+  StepperOptions o;
+  o.dt = dt;
+  o.torque_limit = torque_limit;
+  o.rtol = rtol;
+  o.atol = atol;
+  o.max_step = max_step;
+  o.max_steps = max_steps;
+  return o;
+}
+
+}  // namespace
+
+void bind_env(py::module_& m) {
+  py::class_<StepInfo>(m, "StepInfo")
+      .def_readonly("ok", &StepInfo::ok)
+      .def_readonly("message", &StepInfo::message)
+      .def_readonly("abs_work", &StepInfo::abs_work, "int sum_k |tau_k omega_k| dt over the step, J")
+      .def_readonly("net_work", &StepInfo::net_work, "int sum_k tau_k omega_k dt over the step, J")
+      .def_readonly("dx", &StepInfo::dx, "x(t + dt) - x(t) of the head's O1, m")
+      .def_readonly("clipped", &StepInfo::clipped, "joints whose torque was held at the limit")
+      .def_readonly("steps", &StepInfo::steps)
+      .def_readonly("rhs_evals", &StepInfo::rhs_evals)
+      .def_readonly("events", &StepInfo::events);
+
+  py::class_<TorqueStepper>(m, "TorqueStepper",
+                            "One control step of the torque-driven chain with its torques held (docs/model.md 17).")
+      .def(py::init([](const Robot& robot, double dt, const std::vector<double>& torque_limit, double rtol, double atol,
+                       double max_step, long max_steps) {
+             return TorqueStepper(robot, options(dt, torque_limit, rtol, atol, max_step, max_steps));
+           }),
+           py::arg("robot"), py::arg("dt"), py::arg("torque_limit"), py::arg("rtol") = 1e-8, py::arg("atol") = 1e-10,
+           py::arg("max_step") = 0.025, py::arg("max_steps") = 100000, py::keep_alive<1, 2>())
+      .def_property_readonly("joints", &TorqueStepper::joints)
+      .def_property_readonly("state_size", &TorqueStepper::state_size)
+      .def_property_readonly("dt", [](const TorqueStepper& s) { return s.options().dt; })
+      .def_property_readonly("time", &TorqueStepper::time, "s since reset")
+      .def_property_readonly("branch", &TorqueStepper::branch, "the fluke's branch: 0 lift, 1 plate, 2 sliding")
+      .def_property_readonly("state",
+                             [](const TorqueStepper& s) {
+                               std::vector<double> y(s.state().begin(), s.state().begin() + s.state_size());
+                               return to_array(y, {s.state_size()});
+                             },
+                             "(q, u), 2 (N + 2) entries")
+      .def("alpha", &TorqueStepper::alpha, "the fluke's angle of attack at the state, rad")
+      .def("reset",
+           [](TorqueStepper& s, const Array& y) {
+             auto yv = vec(y, s.state_size(), "y");
+             s.reset(yv.data());
+           },
+           py::arg("y"))
+      .def("step",
+           [](TorqueStepper& s, const Array& tau) {
+             auto tv = vec(tau, s.joints(), "tau");
+             py::gil_scoped_release release;
+             return s.step(tv.data());
+           },
+           py::arg("tau"), "one control step with tau (N m) held; a failed step leaves the state (StepInfo.ok)");
+
+  py::class_<StepperBatch>(m, "StepperBatch", "B TorqueSteppers of one robot, stepped in one call on threads.")
+      .def(py::init([](const Robot& robot, int lanes, double dt, const std::vector<double>& torque_limit, double rtol,
+                       double atol, double max_step, long max_steps) {
+             return std::make_unique<StepperBatch>(robot, options(dt, torque_limit, rtol, atol, max_step, max_steps),
+                                                   lanes);
+           }),
+           py::arg("robot"), py::arg("lanes"), py::arg("dt"), py::arg("torque_limit"), py::arg("rtol") = 1e-8,
+           py::arg("atol") = 1e-10, py::arg("max_step") = 0.025, py::arg("max_steps") = 100000, py::keep_alive<1, 2>())
+      .def_property_readonly("lanes", &StepperBatch::lanes)
+      .def_property_readonly("joints", [](StepperBatch& b) { return b.lane(0).joints(); })
+      .def_property_readonly("state_size", [](StepperBatch& b) { return b.lane(0).state_size(); })
+      .def("reset",
+           [](StepperBatch& b, int lane, const Array& y) {
+             if (lane < 0 || lane >= b.lanes())
+               throw std::invalid_argument("lane must be in [0, " + std::to_string(b.lanes() - 1) + "], got " +
+                                           std::to_string(lane));
+             auto yv = vec(y, b.lane(lane).state_size(), "y");
+             b.lane(lane).reset(yv.data());
+           },
+           py::arg("lane"), py::arg("y"))
+      .def("states",
+           [](StepperBatch& b) {
+             const int B = b.lanes(), n = b.lane(0).state_size();
+             py::array_t<double> a({B, n});
+             double* out = a.mutable_data();
+             for (int i = 0; i < B; ++i) std::copy_n(b.lane(i).state().data(), n, out + static_cast<std::size_t>(i) * n);
+             return a;
+           },
+           "(lanes, 2 (N + 2)): each lane's (q, u)")
+      .def("alpha",
+           [](StepperBatch& b) {
+             py::array_t<double> a(b.lanes());
+             for (int i = 0; i < b.lanes(); ++i) a.mutable_data()[i] = b.lane(i).alpha();
+             return a;
+           },
+           "(lanes,): each lane's fluke angle of attack, rad")
+      .def("step",
+           [](StepperBatch& b, const Array& tau, int threads) {
+             const int B = b.lanes(), J = b.lane(0).joints();
+             if (tau.ndim() != 2 || tau.shape(0) != B || tau.shape(1) != J)
+               throw std::invalid_argument("tau must be (" + std::to_string(B) + ", " + std::to_string(J) +
+                                           ") (lanes, joints), N m");
+             std::vector<double> tv(tau.data(), tau.data() + tau.size());
+             std::vector<StepInfo> info;
+             {
+               py::gil_scoped_release release;
+               b.step(tv.data(), info, threads);
+             }
+             py::array_t<double> abs_work(B), net_work(B), dx(B);
+             py::array_t<int> clipped(B);
+             py::array_t<bool> ok(B);
+             py::list messages;
+             for (int i = 0; i < B; ++i) {
+               abs_work.mutable_data()[i] = info[i].abs_work;
+               net_work.mutable_data()[i] = info[i].net_work;
+               dx.mutable_data()[i] = info[i].dx;
+               clipped.mutable_data()[i] = info[i].clipped;
+               ok.mutable_data()[i] = info[i].ok;
+               messages.append(info[i].message);
+             }
+             py::dict d;
+             d["ok"] = ok;
+             d["abs_work"] = abs_work;
+             d["net_work"] = net_work;
+             d["dx"] = dx;
+             d["clipped"] = clipped;
+             d["messages"] = messages;
+             return d;
+           },
+           py::arg("tau"), py::arg("threads") = 1,
+           "every lane one control step (tau (lanes, joints), N m; non-finite torques fail that lane); a dict of "
+           "(lanes,) arrays ok, abs_work (J), net_work (J), dx (m), clipped, and messages");
+}
+
+}  // namespace robodolphin::bind

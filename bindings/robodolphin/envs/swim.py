@@ -1,0 +1,201 @@
+"""``robodolphin/Swim-v0``: the torque-driven robot as a Gymnasium environment (docs/envs.md).
+
+One step is one control step of ``dt`` seconds with the joint torques held (the C++ stepper,
+docs/model.md §17: Dormand-Prince 5(4) at the project's tolerances, the fluke's stall switches
+located).  Everything a step computes comes from the stepper; this module only maps its state to
+the observation and its work to the reward.
+
+State and observation (N links; the state is y = (q, u) of docs/model.md §4, q = (x, y, theta_1,
+theta_2..theta_N), u = (x', y', phi_1', phi_2'..phi_N')): the observation leaves out the head's
+position (x, y) and is, in this order,
+
+    theta_1                       head's heading, rad
+    theta_2..theta_N              joint angles, rad
+    v_fwd, v_lat                  head's (O1) velocity along and across its axis e_1, m/s
+    phi_1'                        head's angular rate, rad/s
+    theta_2'..theta_N'            joint rates, rad/s
+    alpha                         (observe_alpha=True) the fluke's angle of attack, rad
+
+so 2N + 2 entries (2N + 3 with alpha).  Actions (``action="torque"``): the N - 1 joint torques, N m,
+in the Box [-torque_limit, torque_limit]; values beyond it are clipped by the stepper (counted in
+``info["clipped"]``).  Reward per step::
+
+    r = dx / dt - w_energy * E / dt
+
+with dx the head's displacement along +x over the step (m), E = int sum_k |tau_k theta_(k+1)'| dt the
+joints' absolute work over the step (J, integrated with the state), so r is the step's mean forward
+speed (m/s) minus w_energy ((m/s)/W) times its mean absolute joint power (W).  Termination: a step
+whose integration fails (non-finite state, step-size underflow, chattering; ``info["failure"]``
+says which, with the time reached; the observation is then the last good state and r = 0).
+Truncation: after ``episode_steps`` steps.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from typing import Any, Sequence
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+
+from .. import _core
+from .. import config as _config
+from .. import schema as _schema
+
+# The action spaces: joint torques today; CPG drive inputs (frequency, amplitude, offsets) are the
+# next (issue #21), added here by name with their own space and mapping to torques.
+ACTIONS = ("torque",)
+
+# Default joint torque limit, N m: about 1.7 x the paper gait's largest steady joint torque amplitude
+# (1.184 N m, the first joint's, docs/measured.md), so the prescribed gait's torques are reachable.
+DEFAULT_TORQUE_LIMIT = 2.0
+
+
+def _number(name: str, value: Any, lo: float, hi: float, lo_open: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name} must be a number in {'(' if lo_open else '['}{lo:g}, {hi:g}], got {value!r}")
+    v = float(value)
+    if not math.isfinite(v) or (v <= lo if lo_open else v < lo) or v > hi:
+        raise ValueError(f"{name} must be in {'(' if lo_open else '['}{lo:g}, {hi:g}], got {value!r}")
+    return v
+
+
+def _integer(name: str, value: Any, lo: int, hi: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ValueError(f"{name} must be an integer in [{lo}, {hi}], got {value!r}")
+    if not lo <= int(value) <= hi:
+        raise ValueError(f"{name} must be in [{lo}, {hi}], got {value!r}")
+    return int(value)
+
+
+class SwimConfig:
+    """The checked settings of a swim environment, its robot, spaces and maps (shared by the
+    single and the vector environment).
+
+    Args:
+        cfg: A configuration (``rd.load_config()``); default the paper preset. A planar robot with
+            ideal actuators (the stepper sets the joint torques).
+        dt: The control step, s, in (0, 1].
+        episode_steps: Steps before truncation, in [1, 10^7].
+        torque_limit: The joint torque limit, N m, in (0, 10^4]: one for all joints or one per joint.
+        w_energy: The energy weight of the reward, (m/s)/W, in [0, 10^6].
+        observe_alpha: Append the fluke's angle of attack (rad) to the observation.
+        init_noise: Half-width of the uniform noise on the initial joint angles (rad) and joint
+            rates (rad/s) at reset, in [0, 1]; 0 starts exactly at rest.
+        action: The action space, one of ``ACTIONS``.
+        rtol, atol: The integrator's tolerances, each in (0, 1); default the project's (sim.rtol, sim.atol).
+    """
+
+    def __init__(self, cfg: dict | None = None, *, dt: float = 0.04, episode_steps: int = 1000,
+                 torque_limit: float | Sequence[float] = DEFAULT_TORQUE_LIMIT, w_energy: float = 0.1,
+                 observe_alpha: bool = False, init_noise: float = 0.01, action: str = "torque",
+                 rtol: float | None = None, atol: float | None = None):
+        self.dt = _number("dt", dt, 0.0, 1.0, lo_open=True)
+        self.episode_steps = _integer("episode_steps", episode_steps, 1, 10**7)
+        self.w_energy = _number("w_energy", w_energy, 0.0, 1e6)
+        if not isinstance(observe_alpha, (bool, np.bool_)):
+            raise ValueError(f"observe_alpha must be True or False, got {observe_alpha!r}")
+        self.observe_alpha = bool(observe_alpha)
+        self.init_noise = _number("init_noise", init_noise, 0.0, 1.0)
+        if action not in ACTIONS:
+            raise ValueError(f"action must be one of {', '.join(map(repr, ACTIONS))}, got {action!r}")
+        self.action = action
+        self.cfg = _config.default_config() if cfg is None else cfg
+        _config.check_structure(self.cfg)
+        sim = self.cfg["sim"]
+        self.rtol = _schema.KEYS["sim.rtol"].check(sim["rtol"] if rtol is None else rtol, name="rtol")
+        self.atol = _schema.KEYS["sim.atol"].check(sim["atol"] if atol is None else atol, name="atol")
+        if self.cfg["robot"].get("joint_axes"):
+            raise _schema.ConfigError("robot.joint_axes must be empty: the swim environment drives the planar chain")
+        if self.cfg["actuator"]["model"] != "ideal":
+            raise _schema.ConfigError('actuator.model must be "ideal": the swim environment sets the joint torques')
+        self.robot = _config.robot(self.cfg)
+        self.links = self.robot.links
+        self.joints = self.links - 1
+        self.state_size = 2 * (self.links + 2)
+        lim = np.atleast_1d(np.asarray(torque_limit, dtype=object))
+        if lim.ndim != 1 or lim.size not in (1, self.joints):
+            raise ValueError(f"torque_limit must be one number or {self.joints} (one per joint), N m")
+        self.torque_limit = np.array([_number("torque_limit", v, 0.0, 1e4, lo_open=True) for v in lim]) * np.ones(self.joints)
+        self.action_space = spaces.Box(-self.torque_limit, self.torque_limit, dtype=np.float64)
+        obs_size = 2 * self.links + 2 + int(self.observe_alpha)
+        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(obs_size,), dtype=np.float64)
+
+    def stepper_args(self) -> dict:
+        return dict(dt=self.dt, torque_limit=self.torque_limit.tolist(), rtol=self.rtol, atol=self.atol)
+
+    def initial_state(self, rng: np.random.Generator) -> np.ndarray:
+        """Rest (docs/model.md §4.1) with uniform noise of half-width init_noise on the joint angles
+        theta_2..theta_N (rad) and joint rates (rad/s); the head at the origin, heading 0, still."""
+        n, nu = self.links, self.links + 2
+        y = np.zeros(self.state_size)
+        if self.init_noise > 0:
+            y[3:nu] = rng.uniform(-self.init_noise, self.init_noise, size=n - 1)
+            y[nu + 3:] = np.cumsum(rng.uniform(-self.init_noise, self.init_noise, size=n - 1))  # phi_k' = sum of theta'
+        return y
+
+    def observe(self, y: np.ndarray, alpha: np.ndarray | float | None) -> np.ndarray:
+        """The observation of state(s) y (..., 2 (N + 2)) (the module's docstring lists it)."""
+        nu = self.links + 2
+        th1 = y[..., 2]
+        c, s = np.cos(th1), np.sin(th1)
+        vx, vy = y[..., nu], y[..., nu + 1]
+        rates = y[..., nu + 2:]
+        parts = [y[..., 2:nu], (c * vx + s * vy)[..., None], (c * vy - s * vx)[..., None], rates[..., :1],
+                 np.diff(rates, axis=-1)]
+        if self.observe_alpha:
+            parts.append(np.asarray(alpha, dtype=float).reshape(th1.shape)[..., None])
+        return np.concatenate(parts, axis=-1)
+
+    def reward(self, dx, abs_work):
+        """dx / dt - w_energy * abs_work / dt: the mean forward speed (m/s) less the weighted mean
+        absolute joint power (W)."""
+        return dx / self.dt - self.w_energy * abs_work / self.dt
+
+
+class SwimEnv(gymnasium.Env):
+    """The robot swimming under joint torques (the module's docstring states the spaces, the reward,
+    termination and truncation). Keyword arguments are :class:`SwimConfig`'s.
+
+    ``info`` of a step: ``x`` (m, the head's O1 after the step), ``forward_speed`` (dx / dt, m/s),
+    ``mean_abs_power`` (W), ``abs_work`` and ``net_work`` (J, over the step), ``clipped`` (joints held
+    at the torque limit), and ``failure`` (a message) when the integration failed.
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, cfg: dict | None = None, **kwargs: Any):
+        self.config = SwimConfig(cfg, **kwargs)
+        self.action_space = self.config.action_space
+        self.observation_space = self.config.observation_space
+        self._stepper = _core.TorqueStepper(self.config.robot, **self.config.stepper_args())
+        self._steps = 0
+        self._obs = None
+
+    def _observation(self) -> np.ndarray:
+        alpha = self._stepper.alpha() if self.config.observe_alpha else None
+        return self.config.observe(self._stepper.state, alpha)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        self._stepper.reset(self.config.initial_state(self.np_random))
+        self._steps = 0
+        return self._observation(), {"x": 0.0}
+
+    def step(self, action):
+        tau = np.asarray(action, dtype=np.float64).reshape(-1)
+        if tau.size != self.config.joints or not np.all(np.isfinite(tau)):
+            raise ValueError(f"action must be {self.config.joints} finite joint torques (N m), got {action!r}")
+        out = self._stepper.step(tau)
+        self._steps += 1
+        truncated = self._steps >= self.config.episode_steps
+        state = self._stepper.state
+        info = {"x": float(state[0]), "forward_speed": out.dx / self.config.dt,
+                "mean_abs_power": out.abs_work / self.config.dt, "abs_work": out.abs_work,
+                "net_work": out.net_work, "clipped": out.clipped}
+        if not out.ok:
+            info["failure"] = out.message
+            return self._observation(), 0.0, True, truncated, info
+        return self._observation(), float(self.config.reward(out.dx, out.abs_work)), False, truncated, info

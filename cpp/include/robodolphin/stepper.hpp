@@ -1,0 +1,90 @@
+// The control-step API of the torque-driven chain (docs/model.md §17): advance a robot's state
+// (q, u) by one control step dt with its joint torques held constant over the step, for a
+// reinforcement-learning environment or any controller sampled at a fixed rate.
+//
+// One TorqueStepper is one environment: its own Dynamics workspace, its state, the fluke's branch
+// (frozen between located switching instants, Filippov sliding on a switching surface: the ODE of
+// simulate(), cpp/src/system.hpp) and the integrator's step size, carried from step to step.  A
+// control step is Dormand-Prince 5(4) (Boost.Odeint's stepper and error control) with the stall
+// switches located on its dense output, exactly as the dopri5 driver does, and two quadratures
+// carried with the state: the joints' absolute work  int sum_k |tau_k theta_(k+1)'| dt  and their net
+// work  int sum_k tau_k theta_(k+1)' dt  (J).  A StepperBatch steps B environments in one call on
+// std::threads, each lane on its own; the results do not depend on the thread count.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "robodolphin/params.hpp"
+
+namespace robodolphin {
+
+// Every field is checked by TorqueStepper's constructor (std::invalid_argument naming it and its range).
+struct StepperOptions {
+  double dt = 0.04;                   // control step, s, in (0, 10]
+  std::vector<double> torque_limit;   // per joint (N - 1 entries) or one for all, N m, each in (0, 1e4]
+  double rtol = 1e-8, atol = 1e-10;   // the project's tolerances (sim.rtol, sim.atol), each in (0, 1)
+  double max_step = 0.025;            // the integrator's largest step, s, in (0, 1]: well under a stall excursion
+  long max_steps = 100000;            // integrator steps per control step, in [1, 1e7]
+};
+
+// What one control step did.
+struct StepInfo {
+  bool ok = true;               // false: the step failed (message); the state is the last good one
+  std::string message;          // why it failed, with the time reached
+  double abs_work = 0.0;        // int sum_k |tau_k omega_k| dt over the step, J (omega_k = theta_(k+1)')
+  double net_work = 0.0;        // int sum_k tau_k omega_k dt over the step, J
+  double dx = 0.0;              // x(t + dt) - x(t) of the head's O1, m
+  int clipped = 0;              // joints whose requested torque was beyond the limit (then held at it)
+  long steps = 0, rhs_evals = 0, events = 0;  // integrator steps, right-hand sides, located stall events
+};
+
+class TorqueStepper {
+ public:
+  // Throws std::invalid_argument for a robot with actuators (the stepper's torques are the
+  // joints') or a bad option.
+  TorqueStepper(const Robot& robot, const StepperOptions& options);
+  ~TorqueStepper();
+  TorqueStepper(TorqueStepper&&) noexcept;
+  TorqueStepper& operator=(TorqueStepper&&) = delete;
+  TorqueStepper(const TorqueStepper&) = delete;
+
+  int joints() const;
+  int state_size() const;  // 2 (N + 2): (q, u)
+  const StepperOptions& options() const;
+
+  // The state y = (q, u) (state_size() finite entries) and t = 0; the fluke's branch from the hard
+  // switch there, the integrator's step size reset.
+  void reset(const double* y);
+  // One control step of options().dt with tau (joints() entries, N m) clamped to the limit.
+  // Does not throw for a failed integration: StepInfo.ok is false and the state stays.
+  StepInfo step(const double* tau);
+
+  const std::vector<double>& state() const;
+  double time() const;  // s since reset
+  // The fluke's angle of attack at the state (rad), and its branch there (0 lift, 1 plate, 2 sliding).
+  double alpha();
+  int branch() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// B environments of the same robot and options.
+class StepperBatch {
+ public:
+  StepperBatch(const Robot& robot, const StepperOptions& options, int lanes);
+  int lanes() const { return static_cast<int>(lanes_.size()); }
+  TorqueStepper& lane(int i) { return lanes_.at(i); }
+  // Every lane one step: tau is lanes x joints (row-major), info gets lanes entries.  threads in
+  // [1, 256] (0: std::thread::hardware_concurrency), never more than the lanes; each lane runs
+  // on one thread from start to end, so the numbers are the same for any count.
+  void step(const double* tau, std::vector<StepInfo>& info, int threads);
+
+ private:
+  std::vector<TorqueStepper> lanes_;
+};
+
+}  // namespace robodolphin

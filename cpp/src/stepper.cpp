@@ -1,0 +1,346 @@
+// The control-step API (robodolphin/stepper.hpp, docs/model.md §17): one control step of the
+// torque-driven chain with its torques held, by the dopri5 method and the one-step driver's event
+// location (onestep.hpp's loop without outputs), and the batch of lanes on threads.
+#include "robodolphin/stepper.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+#include "events.hpp"
+#include "integrators/dopri5_method.hpp"
+#include "numerics.hpp"
+#include "system.hpp"
+
+namespace robodolphin {
+
+namespace {
+
+using State = std::vector<double>;
+using Method = OdeintDopri5<State>;
+
+void check_options(const StepperOptions& o, int joints) {
+  auto range = [](const char* name, double v, double lo, double hi, bool lo_open) {
+    if (!std::isfinite(v) || (lo_open ? !(v > lo) : !(v >= lo)) || !(v <= hi)) {
+      std::ostringstream os;
+      os << name << " must be in " << (lo_open ? "(" : "[") << lo << ", " << hi << "], got " << v;
+      throw std::invalid_argument(os.str());
+    }
+  };
+  range("dt", o.dt, 0.0, 10.0, true);
+  if (o.torque_limit.size() != 1 && o.torque_limit.size() != static_cast<std::size_t>(joints))
+    throw std::invalid_argument("torque_limit must have 1 or " + std::to_string(joints) + " entries, got " +
+                                std::to_string(o.torque_limit.size()));
+  for (double v : o.torque_limit) range("torque_limit", v, 0.0, 1e4, true);
+  if (!(o.rtol > 0 && o.rtol < 1)) throw std::invalid_argument("rtol must be in (0, 1), got " + std::to_string(o.rtol));
+  if (!(o.atol > 0 && o.atol < 1)) throw std::invalid_argument("atol must be in (0, 1), got " + std::to_string(o.atol));
+  range("max_step", o.max_step, 0.0, 1.0, true);
+  if (o.max_steps < 1 || o.max_steps > 10000000)
+    throw std::invalid_argument("max_steps must be in [1, 10000000], got " + std::to_string(o.max_steps));
+}
+
+SimOptions sim_options(const StepperOptions& o) {
+  SimOptions s;
+  s.rtol = o.rtol;
+  s.atol = o.atol;
+  return s;
+}
+
+// The quadratures' entries after the chain's state.
+constexpr int kWork = 2;
+
+}  // namespace
+
+struct TorqueStepper::Impl {
+  const Robot& robot;
+  StepperOptions opt;
+  SimOptions sim;
+  FourierGait gait;   // unused by the torque-driven chain (the System needs one)
+  TorqueTable table;  // two equal rows: the held torques at any t
+  System sys;
+  int n, joints, nu;
+  std::vector<double> limit, tau;
+  State y, dy, yn, dyn, yi, saved;
+  double t = 0.0, h;
+  Method method;
+
+  Impl(const Robot& r, const StepperOptions& o)
+      : robot(r), opt(o), sim(sim_options(o)),
+        gait(FourierGait::sinusoids(1.0, std::vector<double>(r.links() - 1, 0.0), std::vector<double>(r.links() - 1, 0.0))),
+        table(make_table(r.links() - 1)), sys(r, gait, sim, &table), n(sys.size()), joints(r.links() - 1),
+        nu(r.links() + 2), tau(joints, 0.0), method(sim, n + kWork) {
+    limit = o.torque_limit.size() == 1 ? std::vector<double>(joints, o.torque_limit[0]) : o.torque_limit;
+    y.assign(n + kWork, 0.0);
+    dy = yn = dyn = yi = saved = y;
+    h = initial_step();
+    sys.regime = sys.regime_at(0.0, y.data());
+  }
+
+  static TorqueTable make_table(int joints) {
+    TorqueTable tt;
+    tt.times = {0.0, 1.0};
+    tt.values.assign(2 * joints, 0.0);
+    tt.joints = joints;
+    return tt;
+  }
+  double initial_step() const { return std::min(1e-3, opt.dt); }
+};
+
+TorqueStepper::TorqueStepper(const Robot& robot, const StepperOptions& options) {
+  if (robot.tracking())
+    throw std::invalid_argument("the torque stepper sets the joint torques itself: actuator.model must be \"ideal\"");
+  check_options(options, robot.links() - 1);
+  impl_ = std::make_unique<Impl>(robot, options);
+}
+TorqueStepper::~TorqueStepper() = default;
+TorqueStepper::TorqueStepper(TorqueStepper&&) noexcept = default;
+
+int TorqueStepper::joints() const { return impl_->joints; }
+int TorqueStepper::state_size() const { return impl_->n; }
+const StepperOptions& TorqueStepper::options() const { return impl_->opt; }
+const std::vector<double>& TorqueStepper::state() const { return impl_->y; }
+double TorqueStepper::time() const { return impl_->t; }
+
+void TorqueStepper::reset(const double* y0) {
+  Impl& m = *impl_;
+  for (int i = 0; i < m.n; ++i)
+    if (!std::isfinite(y0[i])) throw std::invalid_argument("the state must be finite (got NaN/inf)");
+  std::copy(y0, y0 + m.n, m.y.begin());
+  std::fill(m.y.begin() + m.n, m.y.end(), 0.0);
+  m.t = 0.0;
+  m.h = m.initial_step();
+  std::fill(m.tau.begin(), m.tau.end(), 0.0);
+  std::fill(m.table.values.begin(), m.table.values.end(), 0.0);
+  m.sys.regime = m.sys.regime_at(0.0, m.y.data());
+}
+
+double TorqueStepper::alpha() {
+  Impl& m = *impl_;
+  double g[System::kMaxRoots];
+  m.sys.dyn.switching_functions_torque(m.y.data(), g);
+  return m.sys.dyn.alpha();
+}
+
+int TorqueStepper::branch() const {
+  const hydro::Regime r = impl_->sys.regime;
+  return r == hydro::Regime::Lift ? 0 : r == hydro::Regime::Blend ? 2 : 1;
+}
+
+StepInfo TorqueStepper::step(const double* tau_in) {
+  using R = hydro::Regime;
+  Impl& m = *impl_;
+  System& sys = m.sys;
+  StepInfo info;
+  for (int k = 0; k < m.joints; ++k) {
+    const double lim = m.limit[k];
+    const double v = tau_in[k];
+    if (!std::isfinite(v)) {
+      info.ok = false;
+      info.message = "torque " + std::to_string(k + 1) + " is not finite";
+      return info;
+    }
+    if (v > lim || v < -lim) ++info.clipped;
+    m.tau[k] = std::min(lim, std::max(-lim, v));
+    m.table.values[k] = m.table.values[m.joints + k] = m.tau[k];
+  }
+  const double t0 = m.t, h0 = m.h, x0 = m.y[0];
+  const R regime0 = sys.regime;
+  const int surface0 = sys.surface;
+  m.saved = m.y;
+  State& y = m.y;
+  State &dy = m.dy, &yn = m.yn, &dyn = m.dyn, &yi = m.yi;
+  const int n = m.n, nu = m.nu;
+  const double* tau = m.tau.data();
+  y[n] = y[n + 1] = 0.0;  // the step's work
+  long nfe = 0;
+  bool finite = true;
+  auto f = [&](const State& s, State& ds, double tt) {
+    ++nfe;
+    if (!sys.rhs(tt, s.data(), ds.data())) finite = false;
+    double pa = 0.0, pn = 0.0;
+    for (int k = 0; k < m.joints; ++k) {
+      const double p = tau[k] * (s[nu + 3 + k] - s[nu + 2 + k]);  // tau_k theta_(k+1)', theta' = phi_(k+1)' - phi_k'
+      pa += std::fabs(p);
+      pn += p;
+    }
+    ds[n] = pa;
+    ds[n + 1] = pn;
+  };
+  double t = t0;
+  const double t_end = t0 + m.opt.dt;
+  auto failed = [&](const std::string& what, double when) {
+    std::ostringstream os;
+    os.precision(10);
+    os << "control step: " << what << " at t = " << when << " s";
+    info.ok = false;
+    info.message = os.str();
+    m.y = m.saved;
+    m.t = t0;
+    m.h = h0;
+    sys.regime = regime0;
+    sys.surface = surface0;
+    info.steps = 0;
+    info.rhs_evals = nfe;
+    return info;
+  };
+  // The held torques change at the step's start: a sliding motion continues only while both
+  // branches still push into the surface (else it leaves to the side whose flow leaves it).
+  if (sys.regime == R::Blend) {
+    sys.branch_rates(t, y.data(), sys.surface);
+    if (!(sys.gdot_a < 0 && sys.gdot_b > 0)) {
+      const SwitchedLoad::Surface& s = sys.surfaces[sys.surface];
+      sys.regime = sys.gdot_a >= 0 ? s.a : s.b;
+    }
+  }
+  f(y, dy, t);
+  if (!finite) return failed("non-finite derivative", t);
+  double g[System::kMaxRoots], gn[System::kMaxRoots], gd[System::kMaxRoots], gdn[System::kMaxRoots];
+  sys.cached_roots(g);
+  sys.cached_rates(gd);
+  const double hmax = std::min(m.opt.max_step, m.opt.dt);
+  double hh = m.h;
+  long steps = 0, events = 0;
+  int bad = 0;
+  Method& method = m.method;
+  while (t < t_end) {
+    const double room = t_end - t;
+    const double want = std::min(hh, hmax);
+    const bool last = want >= room;
+    const double used = last ? room : want;
+    double dt = used;
+    finite = true;
+    const bool ok = method.attempt(f, t, y, dy, dt, yn, dyn);
+    if (!finite) {
+      hh = 0.25 * want;
+      if (++bad > 60) return failed("non-finite derivative", t);
+      continue;
+    }
+    if (!ok) {
+      hh = dt;
+      if (!(hh > 1e-14 * std::max(1.0, std::fabs(t)))) return failed("step size underflow", t);
+      continue;
+    }
+    bad = 0;
+    const double t_new = last ? t_end : t + used;
+    // The step size a last, shortened step suggests says nothing of the next control step.
+    hh = last ? std::max(hh, dt) : dt;
+    ++steps;
+    sys.cached_roots(gn);
+    sys.cached_rates(gdn);
+    method.accepted(t, t_new, used, y, dy, yn, dyn);
+    double t_stop = t_new;
+    bool event = false;
+    int dir[System::kMaxRoots] = {0, 0, 0, 0};
+    double at[System::kMaxRoots];
+    const double tol = 100 * std::numeric_limits<double>::epsilon() * (std::fabs(t_new) + (t_new - t));
+    auto locate = [&](int k, double a, double b, double ga, double gb) {
+      const auto& dense = method.prepare(f);
+      auto phi = [&](double s) {
+        dense.calc(s, yi);
+        double gg[System::kMaxRoots];
+        sys.roots_at(s, yi.data(), gg);
+        return gg[k];
+      };
+      return bracket_root(phi, a, b, ga, gb, tol);
+    };
+    for (int k = 0; k < sys.roots; ++k) {
+      at[k] = std::numeric_limits<double>::infinity();
+      if (!crosses(g[k], gn[k])) continue;
+      at[k] = locate(k, t, t_new, g[k], gn[k]);
+      if (at[k] < t_stop) t_stop = at[k];
+      event = true;
+    }
+    // The graze check of onestep.hpp: a crossing pair inside the step.
+    double gx[System::kMaxRoots] = {0, 0, 0, 0};
+    if (sys.regime != R::Blend)
+      for (int k = 0; k < sys.roots; ++k) {
+        if (crosses(g[k], gn[k]) || g[k] == 0.0) continue;
+        const double hs = t_new - t, a0 = g[k], a1 = gd[k] * hs, b0 = gn[k], b1 = gdn[k] * hs;
+        const double sx = graze_point(a0, a1, b0, b1);
+        if (!(sx > 0.0 && sx < 1.0)) continue;
+        const double ts = t + sx * hs;
+        method.prepare(f).calc(ts, yi);
+        double gg[System::kMaxRoots];
+        sys.roots_at(ts, yi.data(), gg);
+        if (!crosses(a0, gg[k])) continue;
+        at[k] = locate(k, t, ts, a0, gg[k]);
+        gx[k] = gg[k];
+        if (at[k] < t_stop) t_stop = at[k];
+        event = true;
+      }
+    if (event) {
+      for (int k = 0; k < sys.roots; ++k) {
+        if (!(at[k] <= t_stop + tol)) continue;
+        const double after = gx[k] != 0.0 ? gx[k] : gn[k];
+        dir[k] = after > g[k] ? 1 : -1;
+      }
+      method.prepare(f).calc(t_stop, yi);
+      if (++events > kMaxEventsPerStop)
+        return failed("more than " + std::to_string(kMaxEventsPerStop) +
+                          " stall events in one control step: the fluke force chatters",
+                      t_stop);
+      sys.regime = sys.after_root(t_stop, yi.data(), dir);
+      y = yi;
+      t = t_stop;
+      finite = true;
+      f(y, dy, t);
+      if (!finite) return failed("non-finite derivative", t);
+      sys.cached_roots(g);
+      sys.cached_rates(gd);
+    } else {
+      y.swap(yn);
+      dy.swap(dyn);
+      t = t_new;
+      std::copy(gn, gn + sys.roots, g);
+      std::copy(gdn, gdn + sys.roots, gd);
+    }
+    if (steps > m.opt.max_steps)
+      return failed("more than " + std::to_string(m.opt.max_steps) + " integrator steps in one control step", t);
+  }
+  for (int i = 0; i < n; ++i)
+    if (!std::isfinite(y[i])) return failed("non-finite state", t);
+  m.t = t_end;
+  m.h = hh;
+  info.abs_work = y[n];
+  info.net_work = y[n + 1];
+  info.dx = y[0] - x0;
+  info.steps = steps;
+  info.rhs_evals = nfe;
+  info.events = events;
+  return info;
+}
+
+StepperBatch::StepperBatch(const Robot& robot, const StepperOptions& options, int lanes) {
+  if (lanes < 1 || lanes > 65536)
+    throw std::invalid_argument("lanes must be in [1, 65536], got " + std::to_string(lanes));
+  lanes_.reserve(lanes);
+  for (int i = 0; i < lanes; ++i) lanes_.emplace_back(robot, options);
+}
+
+void StepperBatch::step(const double* tau, std::vector<StepInfo>& info, int threads) {
+  if (threads < 0 || threads > 256)
+    throw std::invalid_argument("threads must be in [0, 256] (0: one per core), got " + std::to_string(threads));
+  const int B = lanes(), J = lanes_.front().joints();
+  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  threads = std::min(threads, B);
+  info.assign(B, StepInfo{});
+  // Contiguous lanes per thread; each lane's step depends on that lane alone.
+  auto work = [&](int first, int end) {
+    for (int i = first; i < end; ++i) info[i] = lanes_[i].step(tau + static_cast<std::size_t>(i) * J);
+  };
+  if (threads == 1) {
+    work(0, B);
+    return;
+  }
+  std::vector<std::thread> pool;
+  pool.reserve(threads - 1);
+  for (int w = 1; w < threads; ++w) pool.emplace_back(work, w * B / threads, (w + 1) * B / threads);
+  work(0, B / threads);
+  for (auto& th : pool) th.join();
+}
+
+}  // namespace robodolphin
