@@ -9,7 +9,7 @@ namespace robodolphin::bind {
 namespace {
 
 StepperOptions options(double dt, const std::vector<double>& torque_limit, double rtol, double atol, double max_step,
-                       long max_steps) {
+                       long max_steps, const std::string& integrator, int substeps) {
   StepperOptions o;
   o.dt = dt;
   o.torque_limit = torque_limit;
@@ -17,6 +17,8 @@ StepperOptions options(double dt, const std::vector<double>& torque_limit, doubl
   o.atol = atol;
   o.max_step = max_step;
   o.max_steps = max_steps;
+  o.integrator = integrator;
+  o.substeps = substeps;
   return o;
 }
 
@@ -37,16 +39,18 @@ void bind_env(py::module_& m) {
   py::class_<TorqueStepper>(m, "TorqueStepper",
                             "One control step of the torque-driven chain with its torques held (docs/model.md 17).")
       .def(py::init([](const Robot& robot, double dt, const std::vector<double>& torque_limit, double rtol, double atol,
-                       double max_step, long max_steps) {
-             return TorqueStepper(robot, options(dt, torque_limit, rtol, atol, max_step, max_steps));
+                       double max_step, long max_steps, const std::string& integrator, int substeps) {
+             return TorqueStepper(robot, options(dt, torque_limit, rtol, atol, max_step, max_steps, integrator, substeps));
            }),
            py::arg("robot"), py::arg("dt"), py::arg("torque_limit"), py::arg("rtol") = 1e-8, py::arg("atol") = 1e-10,
-           py::arg("max_step") = 0.025, py::arg("max_steps") = 100000, py::keep_alive<1, 2>())
+           py::arg("max_step") = 0.025, py::arg("max_steps") = 100000, py::arg("integrator") = "dopri5",
+           py::arg("substeps") = 4, py::keep_alive<1, 2>())
       .def_property_readonly("joints", &TorqueStepper::joints)
       .def_property_readonly("state_size", &TorqueStepper::state_size)
       .def_property_readonly("dt", [](const TorqueStepper& s) { return s.options().dt; })
       .def_property_readonly("time", &TorqueStepper::time, "s since reset")
-      .def_property_readonly("branch", &TorqueStepper::branch, "the fluke's branch: 0 lift, 1 plate, 2 sliding")
+      .def_property_readonly("branch", [](TorqueStepper& s) { return s.branch(); },
+                             "the fluke's branch at the state: 0 lift, 1 plate, 2 sliding")
       .def_property_readonly("state",
                              [](const TorqueStepper& s) {
                                std::vector<double> y(s.state().begin(), s.state().begin() + s.state_size());
@@ -70,12 +74,15 @@ void bind_env(py::module_& m) {
 
   py::class_<StepperBatch>(m, "StepperBatch", "B TorqueSteppers of one robot, stepped in one call on threads.")
       .def(py::init([](const Robot& robot, int lanes, double dt, const std::vector<double>& torque_limit, double rtol,
-                       double atol, double max_step, long max_steps) {
-             return std::make_unique<StepperBatch>(robot, options(dt, torque_limit, rtol, atol, max_step, max_steps),
+                       double atol, double max_step, long max_steps, const std::string& integrator, int substeps) {
+             return std::make_unique<StepperBatch>(robot,
+                                                   options(dt, torque_limit, rtol, atol, max_step, max_steps,
+                                                           integrator, substeps),
                                                    lanes);
            }),
            py::arg("robot"), py::arg("lanes"), py::arg("dt"), py::arg("torque_limit"), py::arg("rtol") = 1e-8,
-           py::arg("atol") = 1e-10, py::arg("max_step") = 0.025, py::arg("max_steps") = 100000, py::keep_alive<1, 2>())
+           py::arg("atol") = 1e-10, py::arg("max_step") = 0.025, py::arg("max_steps") = 100000,
+           py::arg("integrator") = "dopri5", py::arg("substeps") = 4, py::keep_alive<1, 2>())
       .def_property_readonly("lanes", &StepperBatch::lanes)
       .def_property_readonly("joints", [](StepperBatch& b) { return b.lane(0).joints(); })
       .def_property_readonly("state_size", [](StepperBatch& b) { return b.lane(0).state_size(); })

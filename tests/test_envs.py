@@ -45,7 +45,7 @@ def test_registered_and_checker_passes():
     with warnings.catch_warnings():
         # The checker recommends a [-1, 1] action Box and finite observation bounds; ours is in N m and
         # the state is unbounded, by design (docs/envs.md; MuJoCo's Swimmer-v5 has the same bounds).
-        warnings.filterwarnings("ignore", message=".*symmetric and normalized Box action space.*")
+        warnings.filterwarnings("ignore", message=".*symmetric and normalized.*")
         warnings.filterwarnings("ignore", message=".*Box observation space (minimum|maximum) value is.*")
         check_env(env.unwrapped, skip_render_check=True)
         check_env(SwimEnv(observe_alpha=True, episode_steps=5), skip_render_check=True)
@@ -194,6 +194,8 @@ def test_failed_lane_fails_alone(robot):
     (dict(observe_alpha="yes"), "observe_alpha must be True or False"),
     (dict(action="cpg"), "action must be one of 'torque'"),
     (dict(rtol=2.0), "rtol"),
+    (dict(integrator="euler"), "integrator must be 'dopri5' or 'rk4'"),
+    (dict(integrator="rk4", substeps=0), "substeps must be in [1, 100000]"),
     (dict(threads=-1), "threads must be in [0, 256]"),
     (dict(num_envs=0), "num_envs must be in [1, 65536]"),
 ])
@@ -228,3 +230,22 @@ def test_cmaes_example_beats_random():
     r = swim_cmaes.train(generations=3, seconds=1.0, popsize=6, verbose=False)
     assert len(r["history"]) == 3 and r["wall_s"] > 0
     assert r["best_return"] > r["random_return"]
+
+
+def test_rk4_converges_to_dopri5(robot):
+    """The fixed-step option: one control step from a swimming state with held torques and no stall
+    switch inside it, RK4's error against dopri5 at rtol 1e-12 falls as h^4 (16x per halving; > 10x
+    asserted).  (With a switch inside the step the unlocated hard switch costs the order: docs/envs.md.)"""
+    y0, _ = swim_state()
+    tau = np.array([0.3, 0.2, 0.1])
+    ref = _core.TorqueStepper(robot, dt=0.02, torque_limit=[2.0], rtol=1e-12, atol=1e-14)
+    ref.reset(y0)
+    assert ref.step(tau).events == 0
+    errs = []
+    for sub in (4, 8, 16):
+        s = _core.TorqueStepper(robot, dt=0.02, torque_limit=[2.0], integrator="rk4", substeps=sub)
+        s.reset(y0)
+        info = s.step(tau)
+        assert info.ok and info.rhs_evals == 4 * sub
+        errs.append(np.abs(s.state - ref.state).max())
+    assert errs[0] / errs[1] > 10 and errs[1] / errs[2] > 10, errs

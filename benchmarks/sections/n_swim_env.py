@@ -88,6 +88,45 @@ def run(S, quick: bool, nproc: int = 1) -> dict:
     figures.append(["Swim-v0, 1 env, rtol 1e-6",
                     f"{out['swim_rtol_1e-6']['steps_per_s']:.0f} steps/s, "
                     f"{out['swim_rtol_1e-6']['sim_s_per_wall_s']:.0f} simulated s per wall s"])
+    rk4 = SwimEnv(integrator="rk4", substeps=4)
+    go = _loop(rk4, steps)
+    go()
+    out["swim_rk4_4"] = _rate(go, steps, repeats, dt)
+    # RK4's one-step error on the random policy's states: from each state of a dopri5 trajectory,
+    # one control step by rk4 (4 and 16 substeps) and by dopri5 at rtol 1e-12, the same torques.
+    from robodolphin import _core
+    robot = ours.config.robot
+    lim = ours.config.torque_limit
+    walker = _core.TorqueStepper(robot, dt=dt, torque_limit=lim.tolist())
+    walker.reset(ours.config.initial_state(np.random.default_rng(0)))
+    rng = np.random.default_rng(2)
+    err = {4: [], 16: []}
+    for _ in range(20 if quick else 200):
+        y, tau = walker.state, rng.uniform(-lim, lim)
+        ref = _core.TorqueStepper(robot, dt=dt, torque_limit=lim.tolist(), rtol=1e-12, atol=1e-14)
+        ref.reset(y)
+        r = ref.step(tau)
+        for sub in err:
+            s = _core.TorqueStepper(robot, dt=dt, torque_limit=lim.tolist(), integrator="rk4", substeps=sub)
+            s.reset(y)
+            q = s.step(tau)
+            # the forward speed of the step (m/s) and the joint rates at its end (rad/s)
+            err[sub].append((abs(q.dx - r.dx) / dt, float(np.abs(s.state[-3:] - ref.state[-3:]).max()),
+                             float(np.abs(ref.state[-3:]).max())))
+        walker.step(tau)
+    for sub, e in err.items():
+        e = np.array(e)
+        out[f"rk4_{sub}_error"] = {"speed_median_m_s": float(np.median(e[:, 0])), "speed_max_m_s": float(e[:, 0].max()),
+                                   "rate_median_rad_s": float(np.median(e[:, 1])), "rate_max_rad_s": float(e[:, 1].max()),
+                                   "rate_scale_median_rad_s": float(np.median(e[:, 2]))}
+    r4 = out["rk4_4_error"]
+    figures.append(["Swim-v0, 1 env, rk4 4 substeps (Swimmer-v5's own scheme: RK4, 4 x 0.01 s)",
+                    f"{out['swim_rk4_4']['steps_per_s']:.0f} steps/s, {out['swim_rk4_4']['sim_s_per_wall_s']:.0f} simulated "
+                    f"s per wall s; one-step error against dopri5 1e-12 on random-policy states: speed median "
+                    f"{r4['speed_median_m_s']:.1e} (max {r4['speed_max_m_s']:.1e}) m/s, joint rates median "
+                    f"{r4['rate_median_rad_s']:.1e} (max {r4['rate_max_rad_s']:.1e}) rad/s of a typical "
+                    f"{r4['rate_scale_median_rad_s']:.1f}; 16 substeps: {out['rk4_16_error']['rate_median_rad_s']:.1e} "
+                    f"(max {out['rk4_16_error']['rate_max_rad_s']:.1e}) rad/s"])
     B = 8
     for threads in (1, 2):
         venv = SwimVectorEnv(B, threads=threads)
@@ -117,7 +156,8 @@ def run(S, quick: bool, nproc: int = 1) -> dict:
     ratio = out["swim"]["sim_s_per_wall_s"] / sw["sim_s_per_wall_s"]
     out["ratio_per_simulated_second"] = ratio
     figures.append(["Swim-v0 / Swimmer-v5, simulated s per wall s (target >= 3)",
-                    f"{ratio:.2f}x (rtol 1e-6: {out['swim_rtol_1e-6']['sim_s_per_wall_s'] / sw['sim_s_per_wall_s']:.2f}x)"])
+                    f"{ratio:.2f}x (rtol 1e-6: {out['swim_rtol_1e-6']['sim_s_per_wall_s'] / sw['sim_s_per_wall_s']:.2f}x, "
+                    f"rk4 4 substeps: {out['swim_rk4_4']['sim_s_per_wall_s'] / sw['sim_s_per_wall_s']:.2f}x)"])
     sync = gymnasium.vector.SyncVectorEnv([lambda: gymnasium.make("Swimmer-v5").unwrapped for _ in range(B)])
     go = _vec_loop(sync, max(steps // B, 10))
     go()

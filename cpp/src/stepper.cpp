@@ -4,6 +4,7 @@
 #include "robodolphin/stepper.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -14,14 +15,17 @@
 #include "events.hpp"
 #include "integrators/dopri5_method.hpp"
 #include "numerics.hpp"
+#include "onestep.hpp"
 #include "system.hpp"
 
 namespace robodolphin {
 
 namespace {
 
-using State = std::vector<double>;
-using Method = OdeintDopri5<State>;
+// The paper's 4-link chain: 2 (4 + 2) + 2 entries in a fixed-size state (the loops unroll, no heap);
+// any other chain in a std::vector.  Both run the same arithmetic in the same order.
+constexpr int kFixedLinks = 4;
+using FixedState = std::array<double, 2 * (kFixedLinks + 2) + 2>;
 
 void check_options(const StepperOptions& o, int joints) {
   auto range = [](const char* name, double v, double lo, double hi, bool lo_open) {
@@ -39,6 +43,10 @@ void check_options(const StepperOptions& o, int joints) {
   if (!(o.rtol > 0 && o.rtol < 1)) throw std::invalid_argument("rtol must be in (0, 1), got " + std::to_string(o.rtol));
   if (!(o.atol > 0 && o.atol < 1)) throw std::invalid_argument("atol must be in (0, 1), got " + std::to_string(o.atol));
   range("max_step", o.max_step, 0.0, 1.0, true);
+  if (o.integrator != "dopri5" && o.integrator != "rk4")
+    throw std::invalid_argument("integrator must be 'dopri5' or 'rk4', got '" + o.integrator + "'");
+  if (o.substeps < 1 || o.substeps > 100000)
+    throw std::invalid_argument("substeps must be in [1, 100000], got " + std::to_string(o.substeps));
   if (o.max_steps < 1 || o.max_steps > 10000000)
     throw std::invalid_argument("max_steps must be in [1, 10000000], got " + std::to_string(o.max_steps));
 }
@@ -64,20 +72,42 @@ struct TorqueStepper::Impl {
   System sys;
   int n, joints, nu;
   std::vector<double> limit, tau;
-  State y, dy, yn, dyn, yi, saved;
+  std::vector<double> y, saved;  // the state and the quadratures (n + 2 entries)
   double t = 0.0, h;
-  Method method;
+  OdeintDopri5<std::vector<double>> method;
+  OdeintDopri5<FixedState> fixed_method;
+  std::vector<double> k1, k2, k3, k4, ys;  // rk4's stages
 
   Impl(const Robot& r, const StepperOptions& o)
       : robot(r), opt(o), sim(sim_options(o)),
         gait(FourierGait::sinusoids(1.0, std::vector<double>(r.links() - 1, 0.0), std::vector<double>(r.links() - 1, 0.0))),
         table(make_table(r.links() - 1)), sys(r, gait, sim, &table), n(sys.size()), joints(r.links() - 1),
-        nu(r.links() + 2), tau(joints, 0.0), method(sim, n + kWork) {
+        nu(r.links() + 2), tau(joints, 0.0), method(sim, n + kWork), fixed_method(sim, n + kWork) {
     limit = o.torque_limit.size() == 1 ? std::vector<double>(joints, o.torque_limit[0]) : o.torque_limit;
     y.assign(n + kWork, 0.0);
-    dy = yn = dyn = yi = saved = y;
+    saved = k1 = k2 = k3 = k4 = ys = y;
     h = initial_step();
-    sys.regime = sys.regime_at(0.0, y.data());
+    reset_regime();
+  }
+  template <class Method>
+  bool dopri5(Method& method, StepInfo& info, std::string& why, double& when);
+  bool rk4_step(StepInfo& info, std::string& why, double& when);
+  bool rk4() const { return opt.integrator == "rk4"; }
+  // dopri5: the branch from the hard switch at the state; rk4: the hard switch at every evaluation.
+  void reset_regime() { sys.regime = rk4() ? hydro::Regime::Auto : sys.regime_at(0.0, y.data()); }
+  // The chain's derivative and the two work rates at s (n + 2 entries); false if not finite.
+  template <class S>
+  bool deriv(const S& s, S& ds, double tt) {
+    const bool ok = sys.rhs(tt, s.data(), ds.data());
+    double pa = 0.0, pn = 0.0;
+    for (int k = 0; k < joints; ++k) {
+      const double p = tau[k] * (s[nu + 3 + k] - s[nu + 2 + k]);  // tau_k theta_(k+1)', theta' = phi_(k+1)' - phi_k'
+      pa += std::fabs(p);
+      pn += p;
+    }
+    ds[n] = pa;
+    ds[n + 1] = pn;
+    return ok;
   }
 
   static TorqueTable make_table(int joints) {
@@ -115,7 +145,7 @@ void TorqueStepper::reset(const double* y0) {
   m.h = m.initial_step();
   std::fill(m.tau.begin(), m.tau.end(), 0.0);
   std::fill(m.table.values.begin(), m.table.values.end(), 0.0);
-  m.sys.regime = m.sys.regime_at(0.0, m.y.data());
+  m.reset_regime();
 }
 
 double TorqueStepper::alpha() {
@@ -125,87 +155,54 @@ double TorqueStepper::alpha() {
   return m.sys.dyn.alpha();
 }
 
-int TorqueStepper::branch() const {
-  const hydro::Regime r = impl_->sys.regime;
+int TorqueStepper::branch() {
+  Impl& m = *impl_;
+  hydro::Regime r = m.sys.regime;
+  if (r == hydro::Regime::Auto) r = m.sys.regime_at(m.t, m.y.data());
   return r == hydro::Regime::Lift ? 0 : r == hydro::Regime::Blend ? 2 : 1;
 }
 
-StepInfo TorqueStepper::step(const double* tau_in) {
+// One control step by dopri5 (the one-step driver's loop of onestep.hpp without outputs): the
+// chain's state and quadratures in a State (FixedState or std::vector) for the step.  Returns false
+// with why and when on a failure.
+template <class Method>
+bool TorqueStepper::Impl::dopri5(Method& method, StepInfo& info, std::string& why, double& when) {
   using R = hydro::Regime;
-  Impl& m = *impl_;
-  System& sys = m.sys;
-  StepInfo info;
-  for (int k = 0; k < m.joints; ++k) {
-    const double lim = m.limit[k];
-    const double v = tau_in[k];
-    if (!std::isfinite(v)) {
-      info.ok = false;
-      info.message = "torque " + std::to_string(k + 1) + " is not finite";
-      return info;
-    }
-    if (v > lim || v < -lim) ++info.clipped;
-    m.tau[k] = std::min(lim, std::max(-lim, v));
-    m.table.values[k] = m.table.values[m.joints + k] = m.tau[k];
-  }
-  const double t0 = m.t, h0 = m.h, x0 = m.y[0];
-  const R regime0 = sys.regime;
-  const int surface0 = sys.surface;
-  m.saved = m.y;
-  State& y = m.y;
-  State &dy = m.dy, &yn = m.yn, &dyn = m.dyn, &yi = m.yi;
-  const int n = m.n, nu = m.nu;
-  const double* tau = m.tau.data();
-  y[n] = y[n + 1] = 0.0;  // the step's work
+  using State = typename Method::State;
+  State y = make_state<State>(n + kWork), dy = y, yn = y, dyn = y, yi = y;
+  std::copy(this->y.begin(), this->y.end(), y.begin());
   long nfe = 0;
   bool finite = true;
   auto f = [&](const State& s, State& ds, double tt) {
     ++nfe;
-    if (!sys.rhs(tt, s.data(), ds.data())) finite = false;
-    double pa = 0.0, pn = 0.0;
-    for (int k = 0; k < m.joints; ++k) {
-      const double p = tau[k] * (s[nu + 3 + k] - s[nu + 2 + k]);  // tau_k theta_(k+1)', theta' = phi_(k+1)' - phi_k'
-      pa += std::fabs(p);
-      pn += p;
-    }
-    ds[n] = pa;
-    ds[n + 1] = pn;
+    if (!deriv(s, ds, tt)) finite = false;
   };
-  double t = t0;
-  const double t_end = t0 + m.opt.dt;
-  auto failed = [&](const std::string& what, double when) {
-    std::ostringstream os;
-    os.precision(10);
-    os << "control step: " << what << " at t = " << when << " s";
-    info.ok = false;
-    info.message = os.str();
-    m.y = m.saved;
-    m.t = t0;
-    m.h = h0;
-    sys.regime = regime0;
-    sys.surface = surface0;
-    info.steps = 0;
+  double t = this->t;
+  const double t_end = this->t + opt.dt;
+  auto fail = [&](const std::string& what, double at) {
+    why = what;
+    when = at;
     info.rhs_evals = nfe;
-    return info;
+    return false;
   };
   // The held torques change at the step's start: a sliding motion continues only while both
   // branches still push into the surface (else it leaves to the side whose flow leaves it).
   if (sys.regime == R::Blend) {
     sys.branch_rates(t, y.data(), sys.surface);
     if (!(sys.gdot_a < 0 && sys.gdot_b > 0)) {
-      const SwitchedLoad::Surface& s = sys.surfaces[sys.surface];
-      sys.regime = sys.gdot_a >= 0 ? s.a : s.b;
+      const SwitchedLoad::Surface& sf = sys.surfaces[sys.surface];
+      sys.regime = sys.gdot_a >= 0 ? sf.a : sf.b;
     }
   }
   f(y, dy, t);
-  if (!finite) return failed("non-finite derivative", t);
+  if (!finite) return fail("non-finite derivative", t);
   double g[System::kMaxRoots], gn[System::kMaxRoots], gd[System::kMaxRoots], gdn[System::kMaxRoots];
   sys.cached_roots(g);
   sys.cached_rates(gd);
-  const double hmax = std::min(m.opt.max_step, m.opt.dt);
-  double hh = m.h;
+  const double hmax = std::min(opt.max_step, opt.dt);
+  double hh = h;
   long steps = 0, events = 0;
   int bad = 0;
-  Method& method = m.method;
   while (t < t_end) {
     const double room = t_end - t;
     const double want = std::min(hh, hmax);
@@ -216,12 +213,12 @@ StepInfo TorqueStepper::step(const double* tau_in) {
     const bool ok = method.attempt(f, t, y, dy, dt, yn, dyn);
     if (!finite) {
       hh = 0.25 * want;
-      if (++bad > 60) return failed("non-finite derivative", t);
+      if (++bad > 60) return fail("non-finite derivative", t);
       continue;
     }
     if (!ok) {
       hh = dt;
-      if (!(hh > 1e-14 * std::max(1.0, std::fabs(t)))) return failed("step size underflow", t);
+      if (!(hh > 1e-14 * std::max(1.0, std::fabs(t)))) return fail("step size underflow", t);
       continue;
     }
     bad = 0;
@@ -239,10 +236,10 @@ StepInfo TorqueStepper::step(const double* tau_in) {
     const double tol = 100 * std::numeric_limits<double>::epsilon() * (std::fabs(t_new) + (t_new - t));
     auto locate = [&](int k, double a, double b, double ga, double gb) {
       const auto& dense = method.prepare(f);
-      auto phi = [&](double s) {
-        dense.calc(s, yi);
+      auto phi = [&](double sx) {
+        dense.calc(sx, yi);
         double gg[System::kMaxRoots];
-        sys.roots_at(s, yi.data(), gg);
+        sys.roots_at(sx, yi.data(), gg);
         return gg[k];
       };
       return bracket_root(phi, a, b, ga, gb, tol);
@@ -280,37 +277,115 @@ StepInfo TorqueStepper::step(const double* tau_in) {
       }
       method.prepare(f).calc(t_stop, yi);
       if (++events > kMaxEventsPerStop)
-        return failed("more than " + std::to_string(kMaxEventsPerStop) +
-                          " stall events in one control step: the fluke force chatters",
-                      t_stop);
+        return fail("more than " + std::to_string(kMaxEventsPerStop) +
+                        " stall events in one control step: the fluke force chatters",
+                    t_stop);
       sys.regime = sys.after_root(t_stop, yi.data(), dir);
       y = yi;
       t = t_stop;
       finite = true;
       f(y, dy, t);
-      if (!finite) return failed("non-finite derivative", t);
+      if (!finite) return fail("non-finite derivative", t);
       sys.cached_roots(g);
       sys.cached_rates(gd);
     } else {
-      y.swap(yn);
-      dy.swap(dyn);
+      y = yn;
+      dy = dyn;
       t = t_new;
       std::copy(gn, gn + sys.roots, g);
       std::copy(gdn, gdn + sys.roots, gd);
     }
-    if (steps > m.opt.max_steps)
-      return failed("more than " + std::to_string(m.opt.max_steps) + " integrator steps in one control step", t);
+    if (steps > opt.max_steps)
+      return fail("more than " + std::to_string(opt.max_steps) + " integrator steps in one control step", t);
   }
-  for (int i = 0; i < n; ++i)
-    if (!std::isfinite(y[i])) return failed("non-finite state", t);
-  m.t = t_end;
-  m.h = hh;
-  info.abs_work = y[n];
-  info.net_work = y[n + 1];
-  info.dx = y[0] - x0;
+  std::copy(y.begin(), y.end(), this->y.begin());
+  h = hh;
   info.steps = steps;
   info.rhs_evals = nfe;
   info.events = events;
+  return true;
+}
+
+// One control step by classic RK4 in `substeps` equal steps, the fluke's hard switch evaluated at
+// every stage (no location; the project's rk4 check does the same).
+bool TorqueStepper::Impl::rk4_step(StepInfo& info, std::string& why, double& when) {
+  const int m = n + kWork, S = opt.substeps;
+  const double hs = opt.dt / S;
+  double tt = t;
+  for (int s = 0; s < S; ++s) {
+    bool ok = deriv(y, k1, tt);
+    for (int i = 0; i < m; ++i) ys[i] = y[i] + 0.5 * hs * k1[i];
+    ok = deriv(ys, k2, tt + 0.5 * hs) && ok;
+    for (int i = 0; i < m; ++i) ys[i] = y[i] + 0.5 * hs * k2[i];
+    ok = deriv(ys, k3, tt + 0.5 * hs) && ok;
+    for (int i = 0; i < m; ++i) ys[i] = y[i] + hs * k3[i];
+    ok = deriv(ys, k4, tt + hs) && ok;
+    if (!ok) {
+      why = "non-finite derivative";
+      when = tt;
+      info.rhs_evals = 4L * (s + 1);
+      return false;
+    }
+    for (int i = 0; i < m; ++i) y[i] += hs / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    tt = t + (s + 1) * hs;
+  }
+  info.steps = S;
+  info.rhs_evals = 4L * S;
+  return true;
+}
+
+StepInfo TorqueStepper::step(const double* tau_in) {
+  Impl& m = *impl_;
+  StepInfo info;
+  for (int k = 0; k < m.joints; ++k) {
+    const double lim = m.limit[k];
+    const double v = tau_in[k];
+    if (!std::isfinite(v)) {
+      info.ok = false;
+      info.message = "torque " + std::to_string(k + 1) + " is not finite";
+      return info;
+    }
+    if (v > lim || v < -lim) ++info.clipped;
+    m.tau[k] = std::min(lim, std::max(-lim, v));
+    m.table.values[k] = m.table.values[m.joints + k] = m.tau[k];
+  }
+  const double x0 = m.y[0];
+  const hydro::Regime regime0 = m.sys.regime;
+  const int surface0 = m.sys.surface;
+  m.saved = m.y;
+  m.y[m.n] = m.y[m.n + 1] = 0.0;  // the step's work
+  std::string why;
+  double when = m.t;
+  bool ok;
+  if (m.rk4())
+    ok = m.rk4_step(info, why, when);
+  else if (m.n + kWork == static_cast<int>(std::tuple_size<FixedState>::value))
+    ok = m.dopri5(m.fixed_method, info, why, when);
+  else
+    ok = m.dopri5(m.method, info, why, when);
+  if (ok)
+    for (int i = 0; i < m.n; ++i)
+      if (!std::isfinite(m.y[i])) {
+        ok = false;
+        why = "non-finite state";
+        when = m.t + m.opt.dt;
+      }
+  if (!ok) {
+    std::ostringstream os;
+    os.precision(10);
+    os << "control step (" << m.opt.integrator << "): " << why << " at t = " << when << " s";
+    info.ok = false;
+    info.message = os.str();
+    info.steps = 0;
+    m.y = m.saved;
+    m.sys.regime = regime0;
+    m.sys.surface = surface0;
+    return info;
+  }
+  m.t += m.opt.dt;
+  info.abs_work = m.y[m.n];
+  info.net_work = m.y[m.n + 1];
+  info.dx = m.y[0] - x0;
   return info;
 }
 

@@ -86,12 +86,17 @@ class SwimConfig:
             rates (rad/s) at reset, in [0, 1]; 0 starts exactly at rest.
         action: The action space, one of ``ACTIONS``.
         rtol, atol: The integrator's tolerances, each in (0, 1); default the project's (sim.rtol, sim.atol).
+        integrator: ``"dopri5"`` (the default: error control at rtol/atol, stall switches located) or
+            ``"rk4"`` (classic RK4 in ``substeps`` equal steps per control step, the hard switch at every
+            stage, no error control: faster and as accurate as its step; docs/envs.md gives its error).
+        substeps: RK4's steps per control step, in [1, 100000] (``integrator="rk4"`` only).
     """
 
     def __init__(self, cfg: dict | None = None, *, dt: float = 0.04, episode_steps: int = 1000,
                  torque_limit: float | Sequence[float] = DEFAULT_TORQUE_LIMIT, w_energy: float = 0.1,
                  observe_alpha: bool = False, init_noise: float = 0.01, action: str = "torque",
-                 rtol: float | None = None, atol: float | None = None):
+                 rtol: float | None = None, atol: float | None = None, integrator: str = "dopri5",
+                 substeps: int = 4):
         self.dt = _number("dt", dt, 0.0, 1.0, lo_open=True)
         self.episode_steps = _integer("episode_steps", episode_steps, 1, 10**7)
         self.w_energy = _number("w_energy", w_energy, 0.0, 1e6)
@@ -102,6 +107,10 @@ class SwimConfig:
         if action not in ACTIONS:
             raise ValueError(f"action must be one of {', '.join(map(repr, ACTIONS))}, got {action!r}")
         self.action = action
+        if integrator not in ("dopri5", "rk4"):
+            raise ValueError(f"integrator must be 'dopri5' or 'rk4', got {integrator!r}")
+        self.integrator = integrator
+        self.substeps = _integer("substeps", substeps, 1, 100000)
         self.cfg = _config.default_config() if cfg is None else cfg
         _config.check_structure(self.cfg)
         sim = self.cfg["sim"]
@@ -124,7 +133,8 @@ class SwimConfig:
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(obs_size,), dtype=np.float64)
 
     def stepper_args(self) -> dict:
-        return dict(dt=self.dt, torque_limit=self.torque_limit.tolist(), rtol=self.rtol, atol=self.atol)
+        return dict(dt=self.dt, torque_limit=self.torque_limit.tolist(), rtol=self.rtol, atol=self.atol,
+                    integrator=self.integrator, substeps=self.substeps)
 
     def initial_state(self, rng: np.random.Generator) -> np.ndarray:
         """Rest (docs/model.md §4.1) with uniform noise of half-width init_noise on the joint angles

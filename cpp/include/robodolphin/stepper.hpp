@@ -27,6 +27,11 @@ struct StepperOptions {
   double rtol = 1e-8, atol = 1e-10;   // the project's tolerances (sim.rtol, sim.atol), each in (0, 1)
   double max_step = 0.025;            // the integrator's largest step, s, in (0, 1]: well under a stall excursion
   long max_steps = 100000;            // integrator steps per control step, in [1, 1e7]
+  // "dopri5" (the default: the above, stall switches located) or "rk4": classic RK4 in `substeps`
+  // equal steps per control step with the fluke's hard switch at every stage (no location, no error
+  // control: as accurate as its step, docs/model.md §17 gives the measured error).
+  std::string integrator = "dopri5";
+  int substeps = 4;                   // rk4's steps per control step, in [1, 100000]
 };
 
 // What one control step did.
@@ -65,7 +70,7 @@ class TorqueStepper {
   double time() const;  // s since reset
   // The fluke's angle of attack at the state (rad), and its branch there (0 lift, 1 plate, 2 sliding).
   double alpha();
-  int branch() const;
+  int branch();
 
  private:
   struct Impl;
