@@ -44,7 +44,7 @@ void bind_env(py::module_& m) {
            }),
            py::arg("robot"), py::arg("dt"), py::arg("torque_limit"), py::arg("rtol") = 1e-8, py::arg("atol") = 1e-10,
            py::arg("max_step") = 0.025, py::arg("max_steps") = 100000, py::arg("integrator") = "dopri5",
-           py::arg("substeps") = 4, py::keep_alive<1, 2>())
+           py::arg("substeps") = 16, py::keep_alive<1, 2>())
       .def_property_readonly("joints", &TorqueStepper::joints)
       .def_property_readonly("state_size", &TorqueStepper::state_size)
       .def_property_readonly("dt", [](const TorqueStepper& s) { return s.options().dt; })
@@ -82,7 +82,7 @@ void bind_env(py::module_& m) {
            }),
            py::arg("robot"), py::arg("lanes"), py::arg("dt"), py::arg("torque_limit"), py::arg("rtol") = 1e-8,
            py::arg("atol") = 1e-10, py::arg("max_step") = 0.025, py::arg("max_steps") = 100000,
-           py::arg("integrator") = "dopri5", py::arg("substeps") = 4, py::keep_alive<1, 2>())
+           py::arg("integrator") = "dopri5", py::arg("substeps") = 16, py::keep_alive<1, 2>())
       .def_property_readonly("lanes", &StepperBatch::lanes)
       .def_property_readonly("joints", [](StepperBatch& b) { return b.lane(0).joints(); })
       .def_property_readonly("state_size", [](StepperBatch& b) { return b.lane(0).state_size(); })

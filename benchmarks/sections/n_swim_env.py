@@ -88,10 +88,10 @@ def run(S, quick: bool, nproc: int = 1) -> dict:
     figures.append(["Swim-v0, 1 env, rtol 1e-6",
                     f"{out['swim_rtol_1e-6']['steps_per_s']:.0f} steps/s, "
                     f"{out['swim_rtol_1e-6']['sim_s_per_wall_s']:.0f} simulated s per wall s"])
-    rk4 = SwimEnv(integrator="rk4", substeps=4)
-    go = _loop(rk4, steps)
-    go()
-    out["swim_rk4_4"] = _rate(go, steps, repeats, dt)
+    for sub in (4, 16):
+        go = _loop(SwimEnv(integrator="rk4", substeps=sub), steps)
+        go()
+        out[f"swim_rk4_{sub}"] = _rate(go, steps, repeats, dt)
     # RK4's one-step error on the random policy's states: from each state of a dopri5 trajectory,
     # one control step by rk4 (4 and 16 substeps) and by dopri5 at rtol 1e-12, the same torques.
     from robodolphin import _core
@@ -125,8 +125,13 @@ def run(S, quick: bool, nproc: int = 1) -> dict:
                     f"s per wall s; one-step error against dopri5 1e-12 on random-policy states: speed median "
                     f"{r4['speed_median_m_s']:.1e} (max {r4['speed_max_m_s']:.1e}) m/s, joint rates median "
                     f"{r4['rate_median_rad_s']:.1e} (max {r4['rate_max_rad_s']:.1e}) rad/s of a typical "
-                    f"{r4['rate_scale_median_rad_s']:.1f}; 16 substeps: {out['rk4_16_error']['rate_median_rad_s']:.1e} "
-                    f"(max {out['rk4_16_error']['rate_max_rad_s']:.1e}) rad/s"])
+                    f"{r4['rate_scale_median_rad_s']:.1f}"])
+    r16 = out["rk4_16_error"]
+    figures.append(["Swim-v0, 1 env, rk4 16 substeps (the rk4 default)",
+                    f"{out['swim_rk4_16']['steps_per_s']:.0f} steps/s, {out['swim_rk4_16']['sim_s_per_wall_s']:.0f} "
+                    f"simulated s per wall s; one-step error: speed median {r16['speed_median_m_s']:.1e} (max "
+                    f"{r16['speed_max_m_s']:.1e}) m/s, joint rates median {r16['rate_median_rad_s']:.1e} (max "
+                    f"{r16['rate_max_rad_s']:.1e}) rad/s"])
     B = 8
     for threads in (1, 2):
         venv = SwimVectorEnv(B, threads=threads)
@@ -157,7 +162,8 @@ def run(S, quick: bool, nproc: int = 1) -> dict:
     out["ratio_per_simulated_second"] = ratio
     figures.append(["Swim-v0 / Swimmer-v5, simulated s per wall s (target >= 3)",
                     f"{ratio:.2f}x (rtol 1e-6: {out['swim_rtol_1e-6']['sim_s_per_wall_s'] / sw['sim_s_per_wall_s']:.2f}x, "
-                    f"rk4 4 substeps: {out['swim_rk4_4']['sim_s_per_wall_s'] / sw['sim_s_per_wall_s']:.2f}x)"])
+                    f"rk4 4 substeps: {out['swim_rk4_4']['sim_s_per_wall_s'] / sw['sim_s_per_wall_s']:.2f}x, "
+                    f"16: {out['swim_rk4_16']['sim_s_per_wall_s'] / sw['sim_s_per_wall_s']:.2f}x)"])
     sync = gymnasium.vector.SyncVectorEnv([lambda: gymnasium.make("Swimmer-v5").unwrapped for _ in range(B)])
     go = _vec_loop(sync, max(steps // B, 10))
     go()

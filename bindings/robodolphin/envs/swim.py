@@ -96,7 +96,7 @@ class SwimConfig:
                  torque_limit: float | Sequence[float] = DEFAULT_TORQUE_LIMIT, w_energy: float = 0.1,
                  observe_alpha: bool = False, init_noise: float = 0.01, action: str = "torque",
                  rtol: float | None = None, atol: float | None = None, integrator: str = "dopri5",
-                 substeps: int = 4):
+                 substeps: int = 16):
         self.dt = _number("dt", dt, 0.0, 1.0, lo_open=True)
         self.episode_steps = _integer("episode_steps", episode_steps, 1, 10**7)
         self.w_energy = _number("w_energy", w_energy, 0.0, 1e6)

@@ -31,7 +31,7 @@ struct StepperOptions {
   // equal steps per control step with the fluke's hard switch at every stage (no location, no error
   // control: as accurate as its step, docs/model.md §17 gives the measured error).
   std::string integrator = "dopri5";
-  int substeps = 4;                   // rk4's steps per control step, in [1, 100000]
+  int substeps = 16;                  // rk4's steps per control step, in [1, 100000]
 };
 
 // What one control step did.
