@@ -52,6 +52,14 @@ def train(generations: int = 40, seconds: float = 4.0, seed: int = 0, popsize: i
           verbose: bool = True) -> dict:
     """CMA-ES on the linear policy; returns the best and the random policy's returns, the best
     policy's mean forward speed (m/s), the generations' best returns and the wall time (s)."""
+    if not (isinstance(generations, int) and 1 <= generations <= 10000):
+        raise ValueError(f"generations must be an integer in [1, 10000], got {generations!r}")
+    if not 0 < seconds <= 600:
+        raise ValueError(f"seconds must be in (0, 600], got {seconds!r}")
+    if not (isinstance(popsize, int) and 2 <= popsize <= 1000):
+        raise ValueError(f"popsize must be an integer in [2, 1000], got {popsize!r}")
+    if not 0 < sigma <= 10:
+        raise ValueError(f"sigma must be in (0, 10], got {sigma!r}")
     t0 = time.perf_counter()
     omega = rd.config_gait(rd.default_config()).omega  # the paper gait's, rad/s
     env = SwimVectorEnv(popsize, episode_steps=10**6, w_energy=w_energy, init_noise=0.0)  # the same start: a deterministic fitness
@@ -93,7 +101,10 @@ def main(argv=None) -> None:
     ap.add_argument("--seconds", type=float, default=4.0, help="episode length, s of simulated time")
     ap.add_argument("--seed", type=int, default=0)
     a = ap.parse_args(argv)
-    r = train(a.generations, a.seconds, a.seed)
+    try:
+        r = train(a.generations, a.seconds, a.seed)
+    except ValueError as e:
+        ap.exit(2, f"swim_cmaes.py: error: {e}\n")
     print(f"best return {r['best_return']:.3f} (random policy: {r['random_return']:.3f}) over {r['episode_s']:.1f} s "
           f"episodes; best policy's mean forward speed {r['best_speed']:.3f} m/s; took {r['wall_s']:.1f} s wall")
 

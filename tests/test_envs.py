@@ -26,8 +26,8 @@ def robot():
     return rd.config_robot(rd.default_config())
 
 
-def swim_state(seed=3):
-    """A swimming state: 6 s of the prescribed gait from rest (the robot at its gait's speed)."""
+def swim_state():
+    """A swimming state: the end of 3 periods of the prescribed gait from rest, and its joint torques."""
     cfg = rd.default_config()
     res = rd.simulate(cfg, periods=3, samples_per_period=4)
     q, u = np.asarray(res.q)[-1], np.asarray(res.u)[-1]

@@ -182,7 +182,6 @@ class SwimEnv(gymnasium.Env):
         self.observation_space = self.config.observation_space
         self._stepper = _core.TorqueStepper(self.config.robot, **self.config.stepper_args())
         self._steps = 0
-        self._obs = None
 
     def _observation(self) -> np.ndarray:
         alpha = self._stepper.alpha() if self.config.observe_alpha else None
