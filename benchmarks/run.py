@@ -24,6 +24,8 @@ Sections (benchmarks/sections/, one module each; see benchmarks/README.md):
      reference), the 5-link spatial kernels + head solve against the planar ones
   n  the Gymnasium environment robodolphin/Swim-v0 against MuJoCo's Swimmer-v5
      at the same control step: steps and simulated seconds per wall second
+  o  start-up: `robodolphin --version`, `--help`, `simulate` and a one-point
+     `sweep --out`, each a fresh process, beside the interpreter alone
 
 Writes OUT/YYYY-MM-DD.json, OUT/YYYY-MM-DD.md and OUT/latest.json. Nothing
 here fails on slowness; a section that raises is recorded with its error and

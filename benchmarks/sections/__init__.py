@@ -4,7 +4,7 @@ from importlib import import_module
 
 NAMES = ("a_rhs", "b_simulate", "c_sweep_point", "d_full_map", "e_threads", "f_derivation",
          "g_numpy_reference", "h_mujoco", "i_runtime_models", "j_store", "k_integrators", "l_spatial",
-         "m_spatial_core", "n_swim_env")
+         "m_spatial_core", "n_swim_env", "o_startup")
 
 
 def registry():

@@ -9,20 +9,65 @@ Public API::
     rd.model(4).mass_matrix(q, p)               # the generated equations
 """
 
-from . import _core
-from . import models
+import importlib
+import sys
+import types
+
 from ._version import __version__
-from . import schema  # noqa: F401  (rd.schema: every configuration key)
-from .config import apply_overrides, default_config, load_config
-from .config import gait as config_gait
-from .config import robot as config_robot
-from .gait import FourierGait, WaveParams, fit_gait
-from .models import ModelBuildError
-from .schema import ConfigError
-from .sim import SimulationError, SimulationResult, simulate
-from .turn import turn
-from .maneuver import maneuver
-from . import vary  # noqa: E402  (rd.vary.parse_vary for sweeps over any key)
+
+# The public names and the module each comes from, imported on first use (PEP 562): `import robodolphin`
+# loads neither the C++ core nor NumPy, so the command line starts fast (`robodolphin --version`).
+_LAZY = {
+    "apply_overrides": "config", "default_config": "config", "load_config": "config",
+    "config_gait": ("config", "gait"), "config_robot": ("config", "robot"),
+    "FourierGait": "gait", "WaveParams": "gait", "fit_gait": "gait",
+    "ModelBuildError": "models", "ConfigError": "schema",
+    "SimulationError": "sim", "SimulationResult": "sim", "simulate": "sim",
+}
+
+
+def __getattr__(name: str):
+    """A public name (``rd.simulate``) or a submodule (``rd.schema``, ``rd.vary``), imported on first use."""
+    where = _LAZY.get(name)
+    if where is None:
+        if name.startswith("__"):
+            raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+        try:
+            return importlib.import_module(f"{__name__}.{name}")
+        except ModuleNotFoundError as e:
+            if e.name != f"{__name__}.{name}":
+                raise
+            raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+    module, attr = where if isinstance(where, tuple) else (where, name)
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), attr)
+    globals()[name] = value
+    return value
+
+
+# The functions named as their modules: ``rd.turn`` is ``robodolphin.turn.turn``, never the submodule.
+_SAME_NAME = ("turn", "maneuver")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY) | set(_SAME_NAME))
+
+
+def _same_name(name: str) -> property:
+    """The function ``name`` of the module ``name``; binding the attribute (the import system binds the
+    submodule here when it is first imported) leaves it the function."""
+
+    def get(self):
+        return getattr(importlib.import_module(f"{__name__}.{name}"), name)
+
+    return property(get, lambda self, value: None)
+
+
+class _Package(types.ModuleType):
+    turn = _same_name("turn")
+    maneuver = _same_name("maneuver")
+
+
+sys.modules[__name__].__class__ = _Package
 
 
 def model(links: int = 4):
@@ -43,6 +88,8 @@ def model(links: int = 4):
         ConfigError: ``links`` is out of range.
         ModelBuildError: The model could not be built (no C++ compiler, a failed compile).
     """
+    from . import models
+
     return models.model(links)
 
 
@@ -52,6 +99,8 @@ def available_models() -> list[int]:
     Returns:
         The link counts, ascending.
     """
+    from . import _core
+
     return list(_core.available_models())
 
 

@@ -54,8 +54,7 @@ def provenance(cfg: dict | None, argv: Sequence[str] | None) -> dict:
         definition hash and origin), ``command`` (``robodolphin`` and ``argv``, default
         ``sys.argv``), ``date`` and ``config``.
     """
-    import scipy
-    import sympy
+    import importlib.metadata  # here: the command line's start-up does not pay for it
 
     model = None
     if cfg is not None:
@@ -66,8 +65,9 @@ def provenance(cfg: dict | None, argv: Sequence[str] | None) -> dict:
     return {
         "robodolphin": __version__,
         "numpy": np.__version__,
-        "scipy": scipy.__version__,
-        "sympy": sympy.__version__,
+        # Their installed versions, read without importing them (SymPy alone takes about a second to import).
+        "scipy": importlib.metadata.version("scipy"),
+        "sympy": importlib.metadata.version("sympy"),
         "python": sys.version.split()[0],
         "git_revision": git_revision(),
         "core": build_info(),

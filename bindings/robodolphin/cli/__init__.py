@@ -68,6 +68,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     cannot be written (the message names it and what was kept), 130 interrupted (the
     message says what was kept).
     """
+    standalone = argv is None  # the command is this process (the console script, python -m robodolphin)
     argv = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in argv or os.environ.get(DEBUG_ENV, "") not in ("", "0")
     argv = [a for a in argv if a != "--debug"]
@@ -81,6 +82,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"robodolphin {command}: error: --jobs must be in [1, 256], got {args.jobs}", file=sys.stderr)
         return EXIT_USAGE
     written = writers.mark()
+    if standalone and getattr(args, "backend", "threads") != "dask":
+        common.without_dask()
     try:
         common.check_backend(args)
         return args.func(args, argv)

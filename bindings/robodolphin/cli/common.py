@@ -6,6 +6,7 @@ import argparse
 import glob
 import json
 import os
+import sys
 from typing import Sequence
 
 from .. import config as _config
@@ -161,6 +162,19 @@ def check_backend(args) -> None:
     if getattr(args, "scheduler", None) is not None and getattr(args, "backend", "threads") != "dask":
         raise _config.ConfigError(f"--scheduler {args.scheduler} needs --backend dask (the threads backend "
                                   "runs in this process)")
+
+
+def without_dask() -> None:
+    """Keep Dask out of a command that does not use the Dask backend (in its own process only).
+
+    xarray asks for Dask whenever it is installed: building a Dataset imports ``dask.array``, writing
+    one imports ``dask.distributed`` to ask which scheduler runs (together about half a second of a
+    one-point `robodolphin sweep --out`). With ``import dask`` failing, xarray takes its path for
+    Dask not installed, which is the same for arrays that are all NumPy's: the files are the same.
+    Only for a process that is the command: xarray remembers the answer for the process's life.
+    """
+    if "dask" not in sys.modules:
+        sys.modules["dask"] = None  # `import dask` raises ImportError; importlib.util.find_spec gives None
 
 
 def emit(args, summary: dict, lines: Sequence[str]) -> None:

@@ -38,8 +38,8 @@ from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
-from scipy.optimize import brentq
 
+from ._brentq import brentq  # scipy.optimize.brentq's solver, without importing scipy.optimize
 from ._checks import _check_lengths, _check_samples, _real
 from .wave import DEFAULT_ROBOT_LENGTHS, RobotWave, WaveParams
 
