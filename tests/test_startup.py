@@ -19,7 +19,7 @@ from robodolphin.gait import _brentq
 from robodolphin.gait import fit as _fit
 
 # Loaded only by the commands and functions that need them.
-HEAVY = ("matplotlib", "xarray", "h5netcdf", "dask", "distributed", "scipy", "sympy", "pandas")
+HEAVY = ("matplotlib", "xarray", "h5netcdf", "dask", "distributed", "scipy", "sympy", "pandas", "gymnasium")
 
 
 def _loaded(code: str) -> dict:
