@@ -9,7 +9,8 @@ namespace robodolphin::bind {
 namespace {
 
 StepperOptions options(double dt, const std::vector<double>& torque_limit, double rtol, double atol, double max_step,
-                       long max_steps, const std::string& integrator, int substeps) {
+                       long max_steps, const std::string& integrator, int substeps, double joint_limit,
+                       double k_stop, double c_stop, double c_joint) {
   StepperOptions o;
   o.dt = dt;
   o.torque_limit = torque_limit;
@@ -19,6 +20,10 @@ StepperOptions options(double dt, const std::vector<double>& torque_limit, doubl
   o.max_steps = max_steps;
   o.integrator = integrator;
   o.substeps = substeps;
+  o.joint_limit = joint_limit;
+  o.k_stop = k_stop;
+  o.c_stop = c_stop;
+  o.c_joint = c_joint;
   return o;
 }
 
@@ -30,6 +35,8 @@ void bind_env(py::module_& m) {
       .def_readonly("message", &StepInfo::message)
       .def_readonly("abs_work", &StepInfo::abs_work, "int sum_k |tau_k omega_k| dt over the step, J")
       .def_readonly("net_work", &StepInfo::net_work, "int sum_k tau_k omega_k dt over the step, J")
+      .def_readonly("stop_work", &StepInfo::stop_work, "the joint stops' work int sum_k tau_stop,k omega_k dt, J")
+      .def_readonly("damping_work", &StepInfo::damping_work, "the joint damping's work -int c_joint sum omega^2 dt, J")
       .def_readonly("dx", &StepInfo::dx, "x(t + dt) - x(t) of the head's O1, m")
       .def_readonly("clipped", &StepInfo::clipped, "joints whose torque was held at the limit")
       .def_readonly("steps", &StepInfo::steps)
@@ -39,12 +46,15 @@ void bind_env(py::module_& m) {
   py::class_<TorqueStepper>(m, "TorqueStepper",
                             "One control step of the torque-driven chain with its torques held (docs/model.md 17).")
       .def(py::init([](const Robot& robot, double dt, const std::vector<double>& torque_limit, double rtol, double atol,
-                       double max_step, long max_steps, const std::string& integrator, int substeps) {
-             return TorqueStepper(robot, options(dt, torque_limit, rtol, atol, max_step, max_steps, integrator, substeps));
+                       double max_step, long max_steps, const std::string& integrator, int substeps, double joint_limit,
+                       double k_stop, double c_stop, double c_joint) {
+             return TorqueStepper(robot, options(dt, torque_limit, rtol, atol, max_step, max_steps, integrator, substeps,
+                                                 joint_limit, k_stop, c_stop, c_joint));
            }),
            py::arg("robot"), py::arg("dt"), py::arg("torque_limit"), py::arg("rtol") = 1e-8, py::arg("atol") = 1e-10,
            py::arg("max_step") = 0.025, py::arg("max_steps") = 100000, py::arg("integrator") = "dopri5",
-           py::arg("substeps") = 16, py::keep_alive<1, 2>())
+           py::arg("substeps") = 16, py::arg("joint_limit") = M_PI, py::arg("k_stop") = 0.0, py::arg("c_stop") = 0.0,
+           py::arg("c_joint") = 0.0, py::keep_alive<1, 2>())
       .def_property_readonly("joints", &TorqueStepper::joints)
       .def_property_readonly("state_size", &TorqueStepper::state_size)
       .def_property_readonly("dt", [](const TorqueStepper& s) { return s.options().dt; })
@@ -74,15 +84,17 @@ void bind_env(py::module_& m) {
 
   py::class_<StepperBatch>(m, "StepperBatch", "B TorqueSteppers of one robot, stepped in one call on threads.")
       .def(py::init([](const Robot& robot, int lanes, double dt, const std::vector<double>& torque_limit, double rtol,
-                       double atol, double max_step, long max_steps, const std::string& integrator, int substeps) {
+                       double atol, double max_step, long max_steps, const std::string& integrator, int substeps,
+                       double joint_limit, double k_stop, double c_stop, double c_joint) {
              return std::make_unique<StepperBatch>(robot,
                                                    options(dt, torque_limit, rtol, atol, max_step, max_steps,
-                                                           integrator, substeps),
+                                                           integrator, substeps, joint_limit, k_stop, c_stop, c_joint),
                                                    lanes);
            }),
            py::arg("robot"), py::arg("lanes"), py::arg("dt"), py::arg("torque_limit"), py::arg("rtol") = 1e-8,
            py::arg("atol") = 1e-10, py::arg("max_step") = 0.025, py::arg("max_steps") = 100000,
-           py::arg("integrator") = "dopri5", py::arg("substeps") = 16, py::keep_alive<1, 2>())
+           py::arg("integrator") = "dopri5", py::arg("substeps") = 16, py::arg("joint_limit") = M_PI,
+           py::arg("k_stop") = 0.0, py::arg("c_stop") = 0.0, py::arg("c_joint") = 0.0, py::keep_alive<1, 2>())
       .def_property_readonly("lanes", &StepperBatch::lanes)
       .def_property_readonly("joints", [](StepperBatch& b) { return b.lane(0).joints(); })
       .def_property_readonly("state_size", [](StepperBatch& b) { return b.lane(0).state_size(); })
@@ -123,13 +135,15 @@ void bind_env(py::module_& m) {
                py::gil_scoped_release release;
                b.step(tv.data(), info, threads);
              }
-             py::array_t<double> abs_work(B), net_work(B), dx(B);
+             py::array_t<double> abs_work(B), net_work(B), stop_work(B), damping_work(B), dx(B);
              py::array_t<int> clipped(B);
              py::array_t<bool> ok(B);
              py::list messages;
              for (int i = 0; i < B; ++i) {
                abs_work.mutable_data()[i] = info[i].abs_work;
                net_work.mutable_data()[i] = info[i].net_work;
+               stop_work.mutable_data()[i] = info[i].stop_work;
+               damping_work.mutable_data()[i] = info[i].damping_work;
                dx.mutable_data()[i] = info[i].dx;
                clipped.mutable_data()[i] = info[i].clipped;
                ok.mutable_data()[i] = info[i].ok;
@@ -139,6 +153,8 @@ void bind_env(py::module_& m) {
              d["ok"] = ok;
              d["abs_work"] = abs_work;
              d["net_work"] = net_work;
+             d["stop_work"] = stop_work;
+             d["damping_work"] = damping_work;
              d["dx"] = dx;
              d["clipped"] = clipped;
              d["messages"] = messages;
@@ -146,7 +162,7 @@ void bind_env(py::module_& m) {
            },
            py::arg("tau"), py::arg("threads") = 1,
            "every lane one control step (tau (lanes, joints), N m; non-finite torques fail that lane); a dict of "
-           "(lanes,) arrays ok, abs_work (J), net_work (J), dx (m), clipped, and messages");
+           "(lanes,) arrays ok, abs_work (J), net_work (J), stop_work (J), damping_work (J), dx (m), clipped, and messages");
 }
 
 }  // namespace robodolphin::bind

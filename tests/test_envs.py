@@ -74,6 +74,7 @@ def test_zero_torque_from_rest_stays_at_rest():
         obs, r, term, trunc, info = env.step(np.zeros(N - 1))
         assert not term
         assert np.all(obs == 0.0) and r == 0.0 and info["abs_work"] == 0.0 and info["x"] == 0.0
+        assert info["stop_work"] == 0.0 and info["damping_work"] == 0.0
 
 
 def test_vector_env_equals_single_envs_any_thread_count():
@@ -136,7 +137,7 @@ def test_reward_terms_and_energy_is_the_integrated_joint_power(robot):
     assert info.net_work == pytest.approx(integral(p_net), rel=1e-5, abs=1e-8)
     assert info.dx == pytest.approx(res.q[-1][0] - y0[0], rel=1e-6)
     # And the environment's reward is made of them as documented.
-    env = SwimEnv(dt=dt, w_energy=0.25, init_noise=0.0)
+    env = SwimEnv(dt=dt, w_energy=0.25, init_noise=0.0, k_stop=0.0, c_stop=0.0)  # the plain stepper above
     env.reset(seed=0)
     env._stepper.reset(y0)
     _, r, _, _, inf = env.step(tau)
@@ -196,6 +197,11 @@ def test_failed_lane_fails_alone(robot):
     (dict(rtol=2.0), "rtol"),
     (dict(integrator="euler"), "integrator must be 'dopri5' or 'rk4'"),
     (dict(integrator="rk4", substeps=0), "substeps must be in [1, 100000]"),
+    (dict(joint_limit_deg=0.0), "joint_limit_deg must be in (0, 180]"),
+    (dict(joint_limit_deg=181.0), "joint_limit_deg must be in (0, 180]"),
+    (dict(k_stop=-1.0), "k_stop must be in [0, 1e+06]"),
+    (dict(c_stop=float("nan")), "c_stop must be in [0, 1e+06]"),
+    (dict(c_joint=-0.1), "c_joint must be in [0, 1e+06]"),
     (dict(threads=-1), "threads must be in [0, 256]"),
     (dict(num_envs=0), "num_envs must be in [1, 65536]"),
 ])
@@ -249,3 +255,80 @@ def test_rk4_converges_to_dopri5(robot):
         assert info.ok and info.rhs_evals == 4 * sub
         errs.append(np.abs(s.state - ref.state).max())
     assert errs[0] / errs[1] > 10 and errs[1] / errs[2] > 10, errs
+
+
+def test_joint_stops_hold_the_max_torque():
+    """The default stops (+-100 deg, k_stop 20 N m/rad, c_stop 0.1 N m s/rad) under the default torque
+    limit (2 N m) on every joint, the signs alternating, held 1.5 s from rest: the joints reach the
+    stops at about 100 rad/s and none passes its stop by more than 0.6 rad (measured 0.47: the impact's
+    kinetic energy, 1/2 I w^2 = 0.55 J for the lightest joint, into the spring, with the actuator still
+    pushing), and at the end each sits past it by 0.05-0.15 rad (the static k_stop penetration is
+    2 / 20 = 0.1 rad; the fluid's share is small).  Without stops the same torques spin the joints far
+    past 100 deg."""
+    tau = np.array([2.0, -2.0, 2.0])
+    lim = np.radians(100.0)
+    env = SwimEnv(init_noise=0.0, episode_steps=100)
+    env.reset(seed=0)
+    angles = []
+    for _ in range(38):
+        _, _, term, _, info = env.step(tau)
+        assert not term, info.get("failure")
+        angles.append(env._stepper.state[3:NU].copy())
+    angles = np.array(angles)
+    past = np.abs(angles) - lim
+    assert past.max() < 0.6, past.max()
+    assert np.all(np.sign(angles[-1]) == np.sign(tau))
+    assert np.all((past[-1] > 0.05) & (past[-1] < 0.15)), past[-1]
+    free = SwimEnv(init_noise=0.0, k_stop=0.0, c_stop=0.0)
+    free.reset(seed=0)
+    for _ in range(38):
+        free.step(tau)
+    assert np.abs(free._stepper.state[3:NU]).max() > lim + 1.0
+
+
+def test_elastic_stops_do_no_net_work(robot):
+    """A spring-only stop (c_stop 0) is conservative: its work over a run from inside the stops equals
+    minus its stored energy after every step, 1/2 k_stop sum_k d_k^2 (d_k the penetration), to the
+    integrator's tolerance, while the joints hit the stop and bounce (general non-zero torques).  With
+    c_stop and c_joint the stops' and the damping's work are dissipative (< 0), and the actuators' work
+    (the reward's term) stays apart: reported as before, the same formula."""
+    k, lim = 30.0, np.radians(40.0)
+    st = _core.TorqueStepper(robot, dt=0.04, torque_limit=[2.0], joint_limit=lim, k_stop=k)
+    st.reset(np.zeros(2 * NU))
+    taus = np.array([[1.5, -1.2, 0.8], [-1.0, 1.4, -0.6], [0.9, 0.7, -1.3]])
+    w_stop, stored, gaps = 0.0, [], []
+    for i in range(30):
+        info = st.step(taus[(i // 5) % 3])
+        assert info.ok and info.damping_work == 0.0
+        w_stop += info.stop_work
+        d = np.maximum(np.abs(st.state[3:NU]) - lim, 0.0)
+        stored.append(0.5 * k * float(np.sum(d**2)))
+        gaps.append(abs(w_stop + stored[-1]))
+    assert max(stored) > 0.5  # J: the joints were pressed into the stops, hard
+    # the integrator's error (rtol 1e-8) accumulated over 30 steps and the stops' kinks
+    assert max(gaps) < 1e-5 * max(stored), (max(gaps), max(stored))  # measured 8e-7 of it
+    damped = _core.TorqueStepper(robot, dt=0.04, torque_limit=[2.0], joint_limit=lim, k_stop=k, c_stop=0.1,
+                                 c_joint=0.01)
+    damped.reset(np.zeros(2 * NU))
+    w_stop, w_damp = 0.0, 0.0
+    for i in range(30):
+        info = damped.step(taus[(i // 5) % 3])
+        assert info.ok and info.damping_work < 0.0
+        w_stop += info.stop_work
+        w_damp += info.damping_work
+    d = np.maximum(np.abs(damped.state[3:NU]) - lim, 0.0)
+    assert w_stop < -0.5 * k * float(np.sum(d**2))  # the stops' damper dissipated energy
+
+
+def test_env_without_stops_is_the_plain_stepper(robot):
+    """k_stop = c_stop = c_joint = 0: the env's stepper is the plain torque-driven chain, bit for bit."""
+    env = SwimEnv(k_stop=0.0, c_stop=0.0, init_noise=0.0)
+    env.reset(seed=0)
+    plain = _core.TorqueStepper(robot, dt=0.04, torque_limit=[2.0])
+    plain.reset(np.zeros(2 * NU))
+    rng = np.random.default_rng(3)
+    for _ in range(10):
+        tau = rng.uniform(-2.0, 2.0, size=N - 1)
+        env.step(tau)
+        plain.step(tau)
+    assert np.array_equal(env._stepper.state, plain.state)

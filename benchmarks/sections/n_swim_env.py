@@ -4,7 +4,8 @@ Swimmer-v5 at the same control step (benchmarks/README.md).
 Both environments are stepped by the same Python loop with actions drawn uniformly from their action
 spaces (seeded), unwrapped (the environment's own step; no TimeLimit/checker wrappers), episodes
 reset when they end.  Swimmer-v5's control step is frame_skip 4 x timestep 0.01 s = 0.04 s; Swim-v0
-runs at that dt.  Figures: environment steps per wall second and simulated seconds per wall second,
+runs at that dt, with its joint stops (the default, at +-100 deg as Swimmer-v5's joint ranges) and
+without.  Figures: environment steps per wall second and simulated seconds per wall second,
 and their ratio (target: Swim-v0 >= 3x per simulated second); then B = 8 environments: SwimVectorEnv
 (one C++ call per step, 1 and 2 threads) against SyncVectorEnv of 8 Swimmer-v5.
 """
@@ -51,6 +52,32 @@ def _rate(go, steps: int, repeats: int, dt: float, lanes: int = 1):
             "cpu_s": median([r[1] for r in runs])}
 
 
+def _profile(env, n: int) -> dict:
+    """Integrator steps and RHS evaluations per control step, the share of control steps that end
+    with a joint past its stop, and the median joint rate (rad/s), over n random-action steps."""
+    stepper, c = env._stepper, env.config
+    stepper.reset(c.initial_state(np.random.default_rng(0)))
+    rng = np.random.default_rng(1)
+    lim = np.radians(c.joint_limit_deg)
+    evals, isteps, beyond, rates = [], [], [], []
+    for _ in range(n):
+        info = stepper.step(rng.uniform(-c.torque_limit, c.torque_limit))
+        y = stepper.state
+        evals.append(info.rhs_evals)
+        isteps.append(info.steps)
+        beyond.append(bool(np.any(np.abs(y[3:c.links + 2]) > lim)))
+        rates.append(np.abs(np.diff(y[c.links + 4:])).max())
+    return {"rhs_evals_per_step": float(np.mean(evals)), "integrator_steps_per_step": float(np.mean(isteps)),
+            "share_past_stop": float(np.mean(beyond)), "median_max_joint_rate_rad_s": float(np.median(rates))}
+
+
+def _describe(r: dict) -> str:
+    return (f"{r['steps_per_s']:.0f} steps/s, {r['sim_s_per_wall_s']:.0f} simulated s per wall s "
+            f"({r['integrator_steps_per_step']:.1f} integrator steps, {r['rhs_evals_per_step']:.0f} RHS per control "
+            f"step; {100 * r['share_past_stop']:.0f}% of steps end past a stop; median largest joint rate "
+            f"{r['median_max_joint_rate_rad_s']:.1f} rad/s)")
+
+
 def run(S, quick: bool, nproc: int = 1) -> dict:
     import gymnasium
 
@@ -65,22 +92,18 @@ def run(S, quick: bool, nproc: int = 1) -> dict:
     go = _loop(ours, steps)
     go()  # warm-up
     out["swim"] = _rate(go, steps, repeats, dt)
-    # What the integrator does per control step (the same actions, one more pass).
-    evals, isteps = [], []
-    stepper = ours._stepper
-    stepper.reset(ours.config.initial_state(np.random.default_rng(0)))
-    rng = np.random.default_rng(1)
-    for _ in range(min(steps, 300)):
-        info = stepper.step(rng.uniform(-ours.config.torque_limit, ours.config.torque_limit))
-        evals.append(info.rhs_evals)
-        isteps.append(info.steps)
-    out["swim"]["rhs_evals_per_step"] = float(np.mean(evals))
-    out["swim"]["integrator_steps_per_step"] = float(np.mean(isteps))
+    # What the integrator does per control step (the same kind of actions, one more pass), with the
+    # joint stops on (the default) and off.
+    out["swim"].update(_profile(ours, min(steps, 300)))
+    off = SwimEnv(k_stop=0.0, c_stop=0.0)
+    go = _loop(off, steps)
+    go()
+    out["swim_no_stops"] = _rate(go, steps, repeats, dt)
+    out["swim_no_stops"].update(_profile(off, min(steps, 300)))
     out["dt"] = dt
-    figures = [["Swim-v0, 1 env (dopri5 rtol 1e-8, dt 0.04 s)",
-                f"{out['swim']['steps_per_s']:.0f} steps/s, {out['swim']['sim_s_per_wall_s']:.0f} simulated s per wall s "
-                f"({out['swim']['integrator_steps_per_step']:.1f} integrator steps, "
-                f"{out['swim']['rhs_evals_per_step']:.0f} RHS per control step)"]]
+    figures = [[f"Swim-v0, 1 env (dopri5 rtol 1e-8, dt 0.04 s, joint stops at +-{ours.config.joint_limit_deg:g} deg)",
+                _describe(out["swim"])],
+               ["Swim-v0, 1 env, no joint stops (k_stop = c_stop = 0)", _describe(out["swim_no_stops"])]]
     loose = SwimEnv(rtol=1e-6, atol=1e-8)
     go = _loop(loose, steps)
     go()
@@ -97,17 +120,18 @@ def run(S, quick: bool, nproc: int = 1) -> dict:
     from robodolphin import _core
     robot = ours.config.robot
     lim = ours.config.torque_limit
-    walker = _core.TorqueStepper(robot, dt=dt, torque_limit=lim.tolist())
+    args = ours.config.stepper_args()  # the env's: its joint stops included
+    walker = _core.TorqueStepper(robot, **args)
     walker.reset(ours.config.initial_state(np.random.default_rng(0)))
     rng = np.random.default_rng(2)
     err = {4: [], 16: []}
     for _ in range(20 if quick else 200):
         y, tau = walker.state, rng.uniform(-lim, lim)
-        ref = _core.TorqueStepper(robot, dt=dt, torque_limit=lim.tolist(), rtol=1e-12, atol=1e-14)
+        ref = _core.TorqueStepper(robot, **{**args, "rtol": 1e-12, "atol": 1e-14})
         ref.reset(y)
         r = ref.step(tau)
         for sub in err:
-            s = _core.TorqueStepper(robot, dt=dt, torque_limit=lim.tolist(), integrator="rk4", substeps=sub)
+            s = _core.TorqueStepper(robot, **{**args, "integrator": "rk4", "substeps": sub})
             s.reset(y)
             q = s.step(tau)
             # the forward speed of the step (m/s) and the joint rates at its end (rad/s)
@@ -161,7 +185,8 @@ def run(S, quick: bool, nproc: int = 1) -> dict:
     ratio = out["swim"]["sim_s_per_wall_s"] / sw["sim_s_per_wall_s"]
     out["ratio_per_simulated_second"] = ratio
     figures.append(["Swim-v0 / Swimmer-v5, simulated s per wall s (target >= 3)",
-                    f"{ratio:.2f}x (rtol 1e-6: {out['swim_rtol_1e-6']['sim_s_per_wall_s'] / sw['sim_s_per_wall_s']:.2f}x, "
+                    f"{ratio:.2f}x (no stops: {out['swim_no_stops']['sim_s_per_wall_s'] / sw['sim_s_per_wall_s']:.2f}x, "
+                    f"rtol 1e-6: {out['swim_rtol_1e-6']['sim_s_per_wall_s'] / sw['sim_s_per_wall_s']:.2f}x, "
                     f"rk4 4 substeps: {out['swim_rk4_4']['sim_s_per_wall_s'] / sw['sim_s_per_wall_s']:.2f}x, "
                     f"16: {out['swim_rk4_16']['sim_s_per_wall_s'] / sw['sim_s_per_wall_s']:.2f}x)"])
     sync = gymnasium.vector.SyncVectorEnv([lambda: gymnasium.make("Swimmer-v5").unwrapped for _ in range(B)])

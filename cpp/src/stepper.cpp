@@ -23,9 +23,9 @@ namespace robodolphin {
 namespace {
 
 // The paper's 4-link chain: 2 (4 + 2) + 2 entries in a fixed-size state (the loops unroll, no heap);
-// any other chain in a std::vector.  Both run the same arithmetic in the same order.
+// any other chain in a std::vector.  The 4 extra entries are the quadratures (kWork).  Both run the same arithmetic in the same order.
 constexpr int kFixedLinks = 4;
-using FixedState = std::array<double, 2 * (kFixedLinks + 2) + 2>;
+using FixedState = std::array<double, 2 * (kFixedLinks + 2) + 4>;
 
 void check_options(const StepperOptions& o, int joints) {
   auto range = [](const char* name, double v, double lo, double hi, bool lo_open) {
@@ -49,6 +49,10 @@ void check_options(const StepperOptions& o, int joints) {
     throw std::invalid_argument("substeps must be in [1, 100000], got " + std::to_string(o.substeps));
   if (o.max_steps < 1 || o.max_steps > 10000000)
     throw std::invalid_argument("max_steps must be in [1, 10000000], got " + std::to_string(o.max_steps));
+  range("joint_limit", o.joint_limit, 0.0, M_PI, true);
+  range("k_stop", o.k_stop, 0.0, 1e6, false);
+  range("c_stop", o.c_stop, 0.0, 1e6, false);
+  range("c_joint", o.c_joint, 0.0, 1e6, false);
 }
 
 SimOptions sim_options(const StepperOptions& o) {
@@ -58,8 +62,9 @@ SimOptions sim_options(const StepperOptions& o) {
   return s;
 }
 
-// The quadratures' entries after the chain's state.
-constexpr int kWork = 2;
+// The quadratures' entries after the chain's state: the actuators' absolute and net work, the
+// stops' work and the joint damping's.
+constexpr int kWork = 4;
 
 }  // namespace
 
@@ -77,6 +82,7 @@ struct TorqueStepper::Impl {
   OdeintDopri5<std::vector<double>> method;
   OdeintDopri5<FixedState> fixed_method;
   std::vector<double> k1, k2, k3, k4, ys;  // rk4's stages
+  JointStops stops;
 
   Impl(const Robot& r, const StepperOptions& o)
       : robot(r), opt(o), sim(sim_options(o)),
@@ -84,6 +90,13 @@ struct TorqueStepper::Impl {
         table(make_table(r.links() - 1)), sys(r, gait, sim, &table), n(sys.size()), joints(r.links() - 1),
         nu(r.links() + 2), tau(joints, 0.0), method(sim, n + kWork), fixed_method(sim, n + kWork) {
     limit = o.torque_limit.size() == 1 ? std::vector<double>(joints, o.torque_limit[0]) : o.torque_limit;
+    stops.joints = joints;
+    stops.nu = nu;
+    stops.limit = o.joint_limit;
+    stops.k_stop = o.k_stop;
+    stops.c_stop = o.c_stop;
+    stops.c_joint = o.c_joint;
+    if (stops.active()) sys.stops = &stops;
     y.assign(n + kWork, 0.0);
     saved = k1 = k2 = k3 = k4 = ys = y;
     h = initial_step();
@@ -95,7 +108,7 @@ struct TorqueStepper::Impl {
   bool rk4() const { return opt.integrator == "rk4"; }
   // dopri5: the branch from the hard switch at the state; rk4: the hard switch at every evaluation.
   void reset_regime() { sys.regime = rk4() ? hydro::Regime::Auto : sys.regime_at(0.0, y.data()); }
-  // The chain's derivative and the two work rates at s (n + 2 entries); false if not finite.
+  // The chain's derivative and the four work rates at s (n + 4 entries); false if not finite.
   template <class S>
   bool deriv(const S& s, S& ds, double tt) {
     const bool ok = sys.rhs(tt, s.data(), ds.data());
@@ -107,6 +120,11 @@ struct TorqueStepper::Impl {
     }
     ds[n] = pa;
     ds[n + 1] = pn;
+    if (sys.stops) {
+      stops.power(s, ds[n + 2], ds[n + 3]);
+    } else {
+      ds[n + 2] = ds[n + 3] = 0.0;
+    }
     return ok;
   }
 
@@ -353,7 +371,7 @@ StepInfo TorqueStepper::step(const double* tau_in) {
   const hydro::Regime regime0 = m.sys.regime;
   const int surface0 = m.sys.surface;
   m.saved = m.y;
-  m.y[m.n] = m.y[m.n + 1] = 0.0;  // the step's work
+  std::fill(m.y.begin() + m.n, m.y.end(), 0.0);  // the step's work
   std::string why;
   double when = m.t;
   bool ok;
@@ -385,6 +403,8 @@ StepInfo TorqueStepper::step(const double* tau_in) {
   m.t += m.opt.dt;
   info.abs_work = m.y[m.n];
   info.net_work = m.y[m.n + 1];
+  info.stop_work = m.y[m.n + 2];
+  info.damping_work = m.y[m.n + 3];
   info.dx = m.y[0] - x0;
   return info;
 }

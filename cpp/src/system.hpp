@@ -17,6 +17,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "joint_stops.hpp"
 #include "robodolphin/dynamics.hpp"
 #include "robodolphin/simulate.hpp"
 #include "robodolphin/spatial_dynamics.hpp"
@@ -77,6 +78,7 @@ struct SystemOf {
   const FourierGait& gait;
   const SimOptions& opt;
   const TorqueTable* table;  // torque-driven mode when set
+  const JointStops* stops = nullptr;  // the control-step API's joint stops and damping (joint_stops.hpp), added to the table's torques
   Mode mode;                 // Prescribed, TorqueDriven (table) or Tracking (the robot's actuators)
   R regime = R::Lift;
   int surface = 0;  // while sliding (regime == Blend)
@@ -104,6 +106,7 @@ struct SystemOf {
       Traits::track(dyn, t, y, gait, r, ydot);
     } else {
       table->eval(t, tau_in.data());
+      if (stops) stops->add(y, tau_in.data());
       Traits::torque(dyn, t, y, tau_in.data(), r, ydot);
     }
   }

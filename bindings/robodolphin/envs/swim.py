@@ -23,11 +23,16 @@ in the Box [-torque_limit, torque_limit]; values beyond it are clipped by the st
     r = dx / dt - w_energy * E / dt
 
 with dx the head's displacement along +x over the step (m), E = int sum_k |tau_k theta_(k+1)'| dt the
-joints' absolute work over the step (J, integrated with the state), so r is the step's mean forward
+actuators' absolute work over the step (J, integrated with the state; the joint stops' and the joint
+damping's work are reported apart, in ``info``, and are not in the reward), so r is the step's mean forward
 speed (m/s) minus w_energy ((m/s)/W) times its mean absolute joint power (W).  Termination: a step
 whose integration fails (non-finite state, step-size underflow, chattering; ``info["failure"]``
 says which, with the time reached; the observation is then the last good state and r = 0).
 Truncation: after ``episode_steps`` steps.
+
+Joint stops (on by default, at +-100 deg as Swimmer-v5's joint ranges): a one-sided spring-damper
+beyond +-joint_limit_deg adds its torque to the actuator's, and optional viscous joint damping c_joint
+(docs/model.md §17 (joint stops) has the formula).
 """
 
 from __future__ import annotations
@@ -51,6 +56,16 @@ ACTIONS = ("torque",)
 # Default joint torque limit, N m: about 1.7 x the paper gait's largest steady joint torque amplitude
 # (1.184 N m, the first joint's, docs/measured.md), so the prescribed gait's torques are reachable.
 DEFAULT_TORQUE_LIMIT = 2.0
+
+# Default joint stops (docs/model.md §17 (joint stops)): at +-100 deg as MuJoCo's Swimmer-v5's joint ranges (the
+# paper gait's joint angles stay well inside); k_stop 20 N m/rad holds the default 2 N m torque limit
+# within 0.1 rad (5.7 deg) past the stop; c_stop 0.1 N m s/rad is about critical for the lightest
+# joint (2 sqrt(k_stop I) = 0.094 N m s/rad with I = 1.1e-4 kg m^2, its effective inertia with the
+# fluid's added mass, the rest of the chain free) and 0.5 of it for the heaviest (4.5e-4 kg m^2).
+# No joint damping by default: the paper's chain has none, and any value would be invented.
+DEFAULT_JOINT_LIMIT_DEG = 100.0
+DEFAULT_K_STOP = 20.0
+DEFAULT_C_STOP = 0.1
 
 
 def _number(name: str, value: Any, lo: float, hi: float, lo_open: bool = False) -> float:
@@ -90,13 +105,19 @@ class SwimConfig:
             ``"rk4"`` (classic RK4 in ``substeps`` equal steps per control step, the hard switch at every
             stage, no error control: faster and as accurate as its step; docs/envs.md gives its error).
         substeps: RK4's steps per control step, in [1, 100000] (``integrator="rk4"`` only).
+        joint_limit_deg: The joint stops' angle |theta_k|, deg, in (0, 180].
+        k_stop: The stops' stiffness, N m/rad, in [0, 10^6] (0 and c_stop 0: no stops).
+        c_stop: The stops' damping, N m s/rad, in [0, 10^6] (ramped in over the first 0.01 rad past
+            the stop, so the torque is continuous; docs/model.md §17 (joint stops)).
+        c_joint: Viscous damping at every joint, N m s/rad, in [0, 10^6].
     """
 
     def __init__(self, cfg: dict | None = None, *, dt: float = 0.04, episode_steps: int = 1000,
                  torque_limit: float | Sequence[float] = DEFAULT_TORQUE_LIMIT, w_energy: float = 0.1,
                  observe_alpha: bool = False, init_noise: float = 0.01, action: str = "torque",
                  rtol: float | None = None, atol: float | None = None, integrator: str = "dopri5",
-                 substeps: int = 16):
+                 substeps: int = 16, joint_limit_deg: float = DEFAULT_JOINT_LIMIT_DEG,
+                 k_stop: float = DEFAULT_K_STOP, c_stop: float = DEFAULT_C_STOP, c_joint: float = 0.0):
         self.dt = _number("dt", dt, 0.0, 1.0, lo_open=True)
         self.episode_steps = _integer("episode_steps", episode_steps, 1, 10**7)
         self.w_energy = _number("w_energy", w_energy, 0.0, 1e6)
@@ -111,6 +132,10 @@ class SwimConfig:
             raise ValueError(f"integrator must be 'dopri5' or 'rk4', got {integrator!r}")
         self.integrator = integrator
         self.substeps = _integer("substeps", substeps, 1, 100000)
+        self.joint_limit_deg = _number("joint_limit_deg", joint_limit_deg, 0.0, 180.0, lo_open=True)
+        self.k_stop = _number("k_stop", k_stop, 0.0, 1e6)
+        self.c_stop = _number("c_stop", c_stop, 0.0, 1e6)
+        self.c_joint = _number("c_joint", c_joint, 0.0, 1e6)
         self.cfg = _config.default_config() if cfg is None else cfg
         _config.check_structure(self.cfg)
         sim = self.cfg["sim"]
@@ -134,7 +159,9 @@ class SwimConfig:
 
     def stepper_args(self) -> dict:
         return dict(dt=self.dt, torque_limit=self.torque_limit.tolist(), rtol=self.rtol, atol=self.atol,
-                    integrator=self.integrator, substeps=self.substeps)
+                    integrator=self.integrator, substeps=self.substeps,
+                    joint_limit=math.radians(self.joint_limit_deg), k_stop=self.k_stop, c_stop=self.c_stop,
+                    c_joint=self.c_joint)
 
     def initial_state(self, rng: np.random.Generator) -> np.ndarray:
         """Rest (docs/model.md §4.1) with uniform noise of half-width init_noise on the joint angles
@@ -170,8 +197,10 @@ class SwimEnv(gymnasium.Env):
     termination and truncation). Keyword arguments are :class:`SwimConfig`'s.
 
     ``info`` of a step: ``x`` (m, the head's O1 after the step), ``forward_speed`` (dx / dt, m/s),
-    ``mean_abs_power`` (W), ``abs_work`` and ``net_work`` (J, over the step), ``clipped`` (joints held
-    at the torque limit), and ``failure`` (a message) when the integration failed.
+    ``mean_abs_power`` (W), ``abs_work`` and ``net_work`` (J, over the step: the actuators'),
+    ``stop_work`` and ``damping_work`` (J, over the step: the joint stops' and the joint damping's work
+    on the chain), ``clipped`` (joints held at the torque limit), and ``failure`` (a message) when the
+    integration failed.
     """
 
     metadata = {"render_modes": []}
@@ -203,7 +232,8 @@ class SwimEnv(gymnasium.Env):
         state = self._stepper.state
         info = {"x": float(state[0]), "forward_speed": out.dx / self.config.dt,
                 "mean_abs_power": out.abs_work / self.config.dt, "abs_work": out.abs_work,
-                "net_work": out.net_work, "clipped": out.clipped}
+                "net_work": out.net_work, "stop_work": out.stop_work, "damping_work": out.damping_work,
+                "clipped": out.clipped}
         if not out.ok:
             info["failure"] = out.message
             return self._observation(), 0.0, True, truncated, info

@@ -22,7 +22,7 @@ from gymnasium.vector.utils import batch_space
 from .. import _core
 from .swim import SwimConfig, _integer
 
-_INFO_KEYS = ("x", "forward_speed", "mean_abs_power", "abs_work", "net_work", "clipped")
+_INFO_KEYS = ("x", "forward_speed", "mean_abs_power", "abs_work", "net_work", "stop_work", "damping_work", "clipped")
 
 
 class SwimVectorEnv(VectorEnv):
@@ -95,7 +95,8 @@ class SwimVectorEnv(VectorEnv):
         states = self._batch.states()
         info: dict[str, Any] = {"x": states[:, 0].copy(), "forward_speed": out["dx"] / dt,
                                 "mean_abs_power": out["abs_work"] / dt, "abs_work": out["abs_work"],
-                                "net_work": out["net_work"], "clipped": out["clipped"]}
+                                "net_work": out["net_work"], "stop_work": out["stop_work"],
+                                "damping_work": out["damping_work"], "clipped": out["clipped"]}
         if not ok.all():
             info["failure"] = np.array(out["messages"], dtype=object)
             info["_failure"] = ~ok

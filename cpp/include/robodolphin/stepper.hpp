@@ -8,10 +8,12 @@
 // control step is Dormand-Prince 5(4) (Boost.Odeint's stepper and error control) with the stall
 // switches located on its dense output, exactly as the dopri5 driver does, and two quadratures
 // carried with the state: the joints' absolute work  int sum_k |tau_k theta_(k+1)'| dt  and their net
-// work  int sum_k tau_k theta_(k+1)' dt  (J).  A StepperBatch steps B environments in one call on
+// work  int sum_k tau_k theta_(k+1)' dt  (J), and the work of the optional joint stops and joint
+// damping (joint_stops.hpp) apart from the actuators'.  A StepperBatch steps B environments in one call on
 // std::threads, each lane on its own; the results do not depend on the thread count.
 #pragma once
 
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -32,6 +34,12 @@ struct StepperOptions {
   // control: as accurate as its step, docs/model.md §17 gives the measured error).
   std::string integrator = "dopri5";
   int substeps = 16;                  // rk4's steps per control step, in [1, 100000]
+  // Joint stops and viscous joint damping (cpp/src/joint_stops.hpp, docs/model.md §17 (joint stops)), added to
+  // the held torques; all zero (the default here): none, the plain torque-driven chain.
+  double joint_limit = M_PI;          // the stops' angle |theta_(k+1)|, rad, in (0, pi]
+  double k_stop = 0.0;                // stop stiffness, N m/rad, in [0, 1e6]
+  double c_stop = 0.0;                // stop damping, N m s/rad, in [0, 1e6]
+  double c_joint = 0.0;               // viscous joint damping, N m s/rad, in [0, 1e6]
 };
 
 // What one control step did.
@@ -40,6 +48,8 @@ struct StepInfo {
   std::string message;          // why it failed, with the time reached
   double abs_work = 0.0;        // int sum_k |tau_k omega_k| dt over the step, J (omega_k = theta_(k+1)')
   double net_work = 0.0;        // int sum_k tau_k omega_k dt over the step, J
+  double stop_work = 0.0;       // int sum_k tau_stop,k omega_k dt over the step, J (the joint stops' work)
+  double damping_work = 0.0;    // -int c_joint sum_k omega_k^2 dt over the step, J (<= 0)
   double dx = 0.0;              // x(t + dt) - x(t) of the head's O1, m
   int clipped = 0;              // joints whose requested torque was beyond the limit (then held at it)
   long steps = 0, rhs_evals = 0, events = 0;  // integrator steps, right-hand sides, located stall events
