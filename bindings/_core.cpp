@@ -62,6 +62,7 @@ PYBIND11_MODULE(_core, m) {
   bind::bind_robot(m);
   bind::bind_spatial(m);
   bind::bind_actuators(m);
+  bind::bind_cpg(m);
   bind::bind_simulation(m);
   bind::bind_env(m);
 }

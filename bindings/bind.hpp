@@ -155,5 +155,6 @@ void bind_actuators(py::module_& m);
 void bind_simulation(py::module_& m);
 void bind_spatial(py::module_& m);
 void bind_env(py::module_& m);
+void bind_cpg(py::module_& m);      // bind_cpg.cpp: the CPG and the feedback controllers
 
 }  // namespace robodolphin::bind

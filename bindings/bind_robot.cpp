@@ -1,5 +1,6 @@
 // The robot: its body, its parameters (the loads' specs and values), its loads' formulas for
 // hand checks, the gait, and the dynamics' single evaluations.
+#include "robodolphin/cpg.hpp"
 #include "robodolphin/dynamics.hpp"
 #include "robodolphin/gait.hpp"
 #include "robodolphin/load.hpp"
@@ -155,6 +156,13 @@ void bind_robot(py::module_& m) {
       .def_property_readonly("harmonics", &FourierGait::harmonics)
       .def_property_readonly("joints", &FourierGait::joints)
       .def_property_readonly("period", &FourierGait::period)
+      .def_property_readonly("cpg",
+                             [](const FourierGait& g) -> py::object {
+                               if (!g.cpg()) return py::none();
+                               return py::cast(std::const_pointer_cast<Cpg>(g.cpg()));
+                             },
+                             "the CPG that generates it (docs/model.md §17), or None")
+      .def_property_readonly("cpg_states", &FourierGait::cpg_states)
       .def_property_readonly("coeffs",
                              [](const FourierGait& g) {
                                return to_array(g.coeffs(), {g.joints(), 2 * g.harmonics() + 1});

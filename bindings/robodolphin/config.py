@@ -406,6 +406,28 @@ def core_gait(gait: FourierGait) -> "_core.FourierGait":
     return _core.FourierGait(gait.omega, gait.harmonics, gait.coeffs)
 
 
+def generated_gait(cfg: dict, core: "_core.FourierGait") -> "_core.FourierGait":
+    """The gait ``gait.generator`` makes of the commanded gait ``core``: itself (``"fourier"``), or the
+    gait of a CPG driving its shapes (``"cpg"``, docs/model.md §17), whose states the core integrates."""
+    g = cfg["gait"]
+    if g["generator"] != "cpg":
+        return core
+    if _spatial.joint_axes(cfg):
+        raise ConfigError('gait.generator = "cpg" drives the planar chain only (robot.joint_axes must be [])')
+    f = float(g["cpg_frequency_ratio"]) * core.omega / (2 * math.pi)
+    if f > 20.0:
+        raise ConfigError(f"gait.cpg_frequency_ratio gives f = {f:.4g} Hz; at most 20 Hz (ratio x wave.f <= 20)")
+    offset = [math.radians(float(v)) for v in g["cpg_offset_deg"]]
+    if offset and len(offset) != core.joints:
+        raise ConfigError(f"gait.cpg_offset_deg needs {core.joints} entries (one per joint) or none, got {len(offset)}")
+    try:
+        cpg = _core.Cpg(core, f, float(g["cpg_amplitude"]), offset, float(g["cpg_coupling"]),
+                        float(g["cpg_amplitude_rate"]), float(g["cpg_offset_rate"]), g["cpg_start"])
+    except ValueError as e:
+        raise ConfigError(f"gait.cpg_*: {e}") from None
+    return cpg.gait()
+
+
 def fluke_modification(cfg: dict) -> FlukeModification:
     """What (k_amp, psi_deg) modify in this configuration: gait.fluke_reference, gait.psi_sense,
     gait.psi_unit (docs/model.md §7.5; the defaults are the joint angle, a lead, a phase)."""

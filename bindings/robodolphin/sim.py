@@ -269,12 +269,15 @@ def simulate(
         robot = _config.robot(cfg)
     elif not isinstance(robot, (_core.Robot, _core.SpatialRobot)):
         raise ValueError(f"robot must be a robodolphin Robot (rd.config_robot(cfg)), got {type(robot).__name__}")
+    from_config = gait is None
     if gait is None:
         gait = _config.gait(cfg, k_amp, psi_deg)
     elif k_amp is not None or psi_deg is not None:
         raise ValueError("k_amp/psi_deg modify the configuration's gait; pass them without gait=")
     if isinstance(gait, _FourierGait):
         core_gait = _config.core_gait(gait)
+        if from_config:
+            core_gait = _config.generated_gait(cfg, core_gait)  # gait.generator (docs/model.md §17)
     elif isinstance(gait, _core.FourierGait):
         core_gait = gait
     else:

@@ -7,6 +7,8 @@
 
 #include <Eigen/Dense>
 
+#include "robodolphin/cpg.hpp"
+
 namespace robodolphin {
 
 using hydro::Vec2;
@@ -79,8 +81,17 @@ void Dynamics::eval_gait(double t, const FourierGait& gait) {
   }
 }
 
+void Dynamics::eval_cpg(const Cpg& cpg, const double* s) {
+  cpg_rates_.resize(cpg.states());
+  cpg.output(s, theta_.data(), dtheta_.data(), ddtheta_.data(), cpg_rates_.data());
+  gait_cached_ = 0;  // the next plain gait evaluates afresh
+}
+
 void Dynamics::set_prescribed_state(double t, const double* y, const FourierGait& gait) {
-  eval_gait(t, gait);
+  if (gait.cpg())
+    eval_cpg(*gait.cpg(), y + 6);  // the CPG's states follow the chain's six (docs/model.md §17.3)
+  else
+    eval_gait(t, gait);
   q_[0] = y[0];
   q_[1] = y[1];
   q_[2] = y[2];
@@ -193,6 +204,7 @@ void Dynamics::prescribed(double t, const double* y, const FourierGait& gait, hy
   ydot[3] = udot_[0];
   ydot[4] = udot_[1];
   ydot[5] = udot_[2];
+  if (gait.cpg()) std::copy(cpg_rates_.begin(), cpg_rates_.end(), ydot + 6);
 }
 
 void Dynamics::solve3(double r0, double r1, double r2, double* x) const {
@@ -216,7 +228,8 @@ void Dynamics::prescribed_pair(double t, const double* y, const FourierGait& gai
   for (int k = 0; k <= switched_link_; ++k) dang -= arm_[k] * (-sc_[2 * k] * dRx + sc_[2 * k + 1] * dRy);
   double da[3];
   solve3(dRx, dRy, dang, da);
-  for (int j = 0; j < 6; ++j) ydot_b[j] = ydot_a[j];
+  const int ny = 6 + gait.cpg_states();
+  for (int j = 0; j < ny; ++j) ydot_b[j] = ydot_a[j];
   ydot_b[3] += da[0];
   ydot_b[4] += da[1];
   ydot_b[5] += da[2];

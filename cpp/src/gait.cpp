@@ -1,5 +1,7 @@
 #include "robodolphin/gait.hpp"
 
+#include "robodolphin/cpg.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -200,6 +202,15 @@ FourierGait FourierGait::sinusoids(double omega, const std::vector<double>& ampl
     c.insert(c.end(), {0.0, amplitude[j] * std::sin(phase[j]), amplitude[j] * std::cos(phase[j])});
   return FourierGait(omega, 1, std::move(c));
 }
+
+FourierGait FourierGait::from_cpg(std::shared_ptr<const Cpg> cpg) {
+  if (!cpg) throw std::invalid_argument("from_cpg needs a CPG");
+  FourierGait g(cpg->omega(), cpg->harmonics(), cpg->locked_coefficients());
+  g.cpg_ = std::move(cpg);
+  return g;
+}
+
+int FourierGait::cpg_states() const { return cpg_ ? cpg_->states() : 0; }
 
 FlukeReference fluke_reference_from_name(const std::string& name) {
   if (name == "joint") return FlukeReference::Joint;

@@ -39,7 +39,7 @@ struct Recorder {
     sys.rhs(t, y, sys.scratch.data(), true);
     r.t.push_back(t);
     record_sample(sys.dyn, r, pos);
-    if (sys.tracking()) record_tracking(sys.dyn, r, y + sys.size() - kTrackingEnergies);
+    if (sys.tracking()) record_tracking(sys.dyn, r, y + sys.size() - sys.cpg_states - kTrackingEnergies);
   }
 };
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "robodolphin/cpg.hpp"
 #include "robodolphin/integrator.hpp"
 #include "cycle_metrics.hpp"
 #include "output.hpp"
@@ -52,7 +53,7 @@ Mode mode_of(const Robot& robot, const TorqueTable* torques) {
   return torques ? Mode::TorqueDriven : robot.tracking() ? Mode::Tracking : Mode::Prescribed;
 }
 
-// The entries of the state (tracking: with the quadratures) and of a y0 without them.
+// The entries of the state (tracking: with the quadratures), without a CPG gait's states.
 std::size_t state_size(const Robot& robot, Mode mode) {
   const int nu = robot.links() + 2;
   if (mode == Mode::Prescribed) return 6;
@@ -62,17 +63,37 @@ std::size_t state_size(const Robot& robot, Mode mode) {
   return 2 * nu + states + kTrackingEnergies;
 }
 
+std::vector<double> chain_initial_state(const Robot& robot, const FourierGait& gait, const SimOptions& opt, Mode mode);
+
+// The chain's initial state, then a CPG gait's: from y0 when it has them, else the CPG's start
+// state at t0 (docs/model.md §17.3).
 std::vector<double> initial_state(const Robot& robot, const FourierGait& gait, const SimOptions& opt, Mode mode) {
+  std::vector<double> y = chain_initial_state(robot, gait, opt, mode);
+  const int nc = mode == Mode::TorqueDriven ? 0 : gait.cpg_states();
+  if (nc > 0 && !(opt.y0.size() == state_size(robot, mode) + nc)) {
+    y.resize(state_size(robot, mode) + nc, 0.0);
+    gait.cpg()->start_state(opt.t0, y.data() + state_size(robot, mode));
+  }
+  return y;
+}
+
+std::vector<double> chain_initial_state(const Robot& robot, const FourierGait& gait, const SimOptions& opt, Mode mode) {
   const std::size_t full = state_size(robot, mode);
   if (!opt.y0.empty()) {
     std::vector<double> y = opt.y0;
-    y.resize(full, 0.0);  // a tracking state without its quadratures: they start at 0
+    if (y.size() < full) y.resize(full, 0.0);  // a tracking state without its quadratures: they start at 0
     return y;
   }
   if (mode == Mode::Prescribed) return std::vector<double>(6, 0.0);
   const int n = robot.links(), nu = n + 2;
   std::vector<double> th(n - 1), dth(n - 1), ddth(n - 1), y(full, 0.0);
-  gait.eval(opt.t0, th.data(), dth.data(), ddth.data());
+  if (gait.cpg() && mode == Mode::Tracking) {  // the joints at the CPG's start output
+    std::vector<double> s(gait.cpg_states());
+    gait.cpg()->start_state(opt.t0, s.data());
+    gait.cpg()->output(s.data(), th.data(), dth.data(), ddth.data());
+  } else {
+    gait.eval(opt.t0, th.data(), dth.data(), ddth.data());
+  }
   double rate = 0.0;
   for (int k = 0; k < n - 1; ++k) {
     y[3 + k] = th[k];
@@ -103,12 +124,17 @@ void validate(const Robot& robot, const FourierGait& gait, const SimOptions& opt
     throw std::invalid_argument("a torque table and actuators (actuator.model other than \"ideal\") exclude each "
                                 "other: the actuators give the torques");
   const std::size_t ny = state_size(robot, mode);
+  if (gait.cpg() && torques)
+    throw std::invalid_argument("a torque table and a CPG gait exclude each other: the CPG drives the joints' motion");
   if (!opt.y0.empty()) {
     const std::size_t bare = mode == Mode::Tracking ? ny - kTrackingEnergies : ny;
-    if (opt.y0.size() != ny && opt.y0.size() != bare)
+    // With a CPG gait y0 may also carry its states after the chain's full state.
+    const std::size_t with_cpg = gait.cpg() ? ny + gait.cpg_states() : 0;
+    if (opt.y0.size() != ny && opt.y0.size() != bare && opt.y0.size() != with_cpg)
       throw std::invalid_argument("initial state y0 must have " + std::to_string(bare) +
-                                  (bare != ny ? " or " + std::to_string(ny) : std::string()) + " entries, got " +
-                                  std::to_string(opt.y0.size()));
+                                  (bare != ny ? " or " + std::to_string(ny) : std::string()) +
+                                  (with_cpg ? " or " + std::to_string(with_cpg) + " (with the CPG's states)" : std::string()) +
+                                  " entries, got " + std::to_string(opt.y0.size()));
     for (double v : opt.y0)
       if (!std::isfinite(v)) throw std::invalid_argument("initial state y0 must be finite (got NaN/inf)");
   }

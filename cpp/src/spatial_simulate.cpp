@@ -33,6 +33,7 @@ std::vector<double> initial_state(const SpatialRobot& robot, const FourierGait& 
 
 void validate(const SpatialRobot& robot, const FourierGait& gait, const SimOptions& opt, const TorqueTable* torques) {
   const int n = robot.links();
+  if (gait.cpg()) throw std::invalid_argument("a CPG gait (gait.generator = \"cpg\") drives the planar chain only");
   if (gait.joints() != n - 1)
     throw std::invalid_argument("gait has " + std::to_string(gait.joints()) + " joints; the " + std::to_string(n) +
                                 "-link robot needs " + std::to_string(n - 1));

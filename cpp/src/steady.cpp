@@ -8,6 +8,7 @@
 
 #include <Eigen/Dense>
 
+#include "robodolphin/cpg.hpp"
 #include "robodolphin/floquet.hpp"
 #include "robodolphin/integrator.hpp"
 #include "section.hpp"
@@ -248,6 +249,10 @@ SteadyResult steady_state(const Robot& robot, const FourierGait& gait, const Ste
                           const std::vector<double>* guess, const std::vector<double>* jacobian0) {
   validate(so);
   if (gait.joints() != robot.links() - 1) throw std::invalid_argument("gait joint count does not match the robot");
+  // A CPG gait's periodic orbit has the CPG at its locked state (docs/model.md §17.4): every
+  // period map starts it there at t = 0 and integrates it beside the chain, z the chain's.
+  if (gait.cpg() && gait.cpg()->start() != CpgStart::Locked)
+    return steady_state(robot, FourierGait::from_cpg(gait.cpg()->with_start(CpgStart::Locked)), so, guess, jacobian0);
   const int nz = z_size(robot);
   if (guess && guess->size() != static_cast<std::size_t>(nz)) {
     if (!robot.tracking()) throw std::invalid_argument("steady-state guess needs (theta_1, u_1, u_2, u_3)");

@@ -85,6 +85,7 @@ struct SystemOf {
   double gdot_a = 0.0, gdot_b = 0.0, g_now = 0.0;
   std::vector<double> tau_in, scratch, f_a, f_b;
   int n;
+  int cpg_states = 0;          // a CPG gait's states, the last ones of the state
   int roots;                   // the switched load's surfaces
   Surface surfaces[kMaxRoots];
   bool track_power = false;    // the dissipated power at every evaluation, not only at outputs

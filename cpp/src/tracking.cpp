@@ -2,14 +2,20 @@
 // each joint's torque from its actuator, which closes its loop on the gait's reference.
 #include <Eigen/Dense>
 
+#include "robodolphin/cpg.hpp"
 #include "robodolphin/dynamics.hpp"
+
+#include <algorithm>
 
 namespace robodolphin {
 
 void Dynamics::tracking(double t, const double* y, const FourierGait& gait, hydro::Regime regime, double* ydot) {
   const int nu = n_ + 2;
   set_free_state(y);
-  eval_gait(t, gait);
+  if (gait.cpg())
+    eval_cpg(*gait.cpg(), y + tracking_size());  // the CPG's states after the quadratures
+  else
+    eval_gait(t, gait);
   compute_loads(regime);
   double p_el = 0.0, p_cu = 0.0, p_fr = 0.0;
   for (std::size_t j = 0; j < act_.size(); ++j) {
@@ -52,6 +58,7 @@ void Dynamics::tracking(double t, const double* y, const FourierGait& gait, hydr
   e[2] = p_fr;
   e[3] = joint_power();
   e[4] = load_power();
+  if (gait.cpg()) std::copy(cpg_rates_.begin(), cpg_rates_.end(), ydot + tracking_size());
 }
 
 }  // namespace robodolphin

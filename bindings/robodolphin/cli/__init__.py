@@ -20,7 +20,7 @@ from .. import writers
 from .._version import __version__
 from ..sim import SimulationError
 from ..store import StoreError
-from . import actuators, common, keys, maneuver, media, model, reconcile, robots, run, studies
+from . import actuators, common, control, keys, maneuver, media, model, reconcile, robots, run, studies
 from .common import EXIT_USAGE
 
 
@@ -44,6 +44,7 @@ def build_parser() -> argparse.ArgumentParser:
     keys.add_parsers(sub)
     actuators.add_parsers(sub)
     maneuver.add_parsers(sub)
+    control.add_parsers(sub)
     return parser
 
 

@@ -13,6 +13,8 @@
 
 namespace robodolphin {
 
+class Cpg;
+
 class Dynamics {
  public:
   explicit Dynamics(const Robot& robot);
@@ -26,7 +28,8 @@ class Dynamics {
 
   // Prescribed-gait mode.  y = (x, y, theta_1, u_1, u_2, u_3); the joints
   // theta_2..theta_N follow the gait.  Solves the N+2 equations for
-  // u_1', u_2', u_3' and the joint torques.  ydot has 6 entries.
+  // u_1', u_2', u_3' and the joint torques.  ydot has 6 entries.  A CPG gait (gait.cpg()): y and
+  // ydot have its states after those six, and the joints follow its output (docs/model.md §17).
   void prescribed(double t, const double* y, const FourierGait& gait, hydro::Regime regime,
                   double* ydot);
 
@@ -44,7 +47,8 @@ class Dynamics {
   // actuators' states in joint order, the kTrackingEnergies quadratures), tracking_size() entries:
   // each joint's torque from its actuator, closing its loop on the gait's angle and rate at t; the
   // rotors' reflected inertias on the joints' relative rates in M; M u' = F by Cholesky as in the
-  // torque-driven mode.  ydot has tracking_size() entries.
+  // torque-driven mode.  ydot has tracking_size() entries; a CPG gait's states follow them (y and
+  // ydot have tracking_size() + gait.cpg_states() entries) and give the reference.
   void tracking(double t, const double* y, const FourierGait& gait, hydro::Regime regime, double* ydot);
   int tracking_size() const { return 2 * (n_ + 2) + actuator_states_ + kTrackingEnergies; }
   int actuator_states() const { return actuator_states_; }
@@ -100,6 +104,7 @@ class Dynamics {
  private:
   void set_prescribed_state(double t, const double* y, const FourierGait& gait);
   void eval_gait(double t, const FourierGait& gait);  // theta_, dtheta_, ddtheta_ at t (cached)
+  void eval_cpg(const Cpg& cpg, const double* s);     // theta_, dtheta_, ddtheta_ from the CPG's state s
   void set_free_state(const double* y);                // q_, u_ from y = (q, u)
   // The reduced 3x3 system of the prescribed mode, factored by prescribed().
   struct Fac {
@@ -116,6 +121,7 @@ class Dynamics {
   int n_;
   // sc_: sin/cos of the absolute angles; vh_: velocities of O1, H2..HN.
   std::vector<double> q_, u_, udot_, tau_, loads_, M_, F_, sc_, vh_, theta_, dtheta_, ddtheta_, b_;
+  std::vector<double> cpg_rates_;  // the CPG's state rates at the last evaluation (a CPG gait)
   std::vector<double> Ma_, Fa_;  // scratch of the inertia contributions (the added mass)
   std::vector<double> arm_;      // l_k of switching_rates
   int tip_point_ = -1;           // J_N among the model's points

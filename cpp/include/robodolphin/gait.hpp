@@ -3,10 +3,13 @@
 //   [a0, a1, b1, ..., aH, bH],  theta(t) = a0 + sum_k a_k cos(k w t) + b_k sin(k w t).
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace robodolphin {
+
+class Cpg;
 
 // What the fluke modification (k_amp, psi) acts on: the fluke's joint angle theta_N
 // (the default) or its pitch relative to the head, theta_2 + ... + theta_N.
@@ -59,6 +62,15 @@ class FourierGait {
   static FourierGait sinusoids(double omega, const std::vector<double>& amplitude,
                                const std::vector<double>& phase);
 
+  // The gait a CPG generates (docs/model.md §17): its coefficients are the CPG's locked output
+  // (omega = 2 pi f), what eval() gives; the prescribed and tracking modes integrate the CPG's
+  // states beside the chain's and take the joints' motion from them instead.  The modifications
+  // above (with_fluke, ...) return a plain Fourier gait: apply them to the CPG's shape.
+  static FourierGait from_cpg(std::shared_ptr<const Cpg> cpg);
+  // The CPG (null for a plain Fourier gait) and its state count (0 without).
+  const std::shared_ptr<const Cpg>& cpg() const { return cpg_; }
+  int cpg_states() const;
+
  private:
   double omega_;
   int harmonics_;
@@ -68,6 +80,7 @@ class FourierGait {
   std::vector<double> table_;
   int width_ = 0;
   unsigned long id_;
+  std::shared_ptr<const Cpg> cpg_;
 };
 
 }  // namespace robodolphin
