@@ -102,11 +102,13 @@ void bind_cpg(py::module_& m) {
           c = std::make_unique<SpeedController>(SpeedController::Actuate::Frequency, g, cpg->drive());
         else if (loop == "speed-amplitude")
           c = std::make_unique<SpeedController>(SpeedController::Actuate::Amplitude, g, cpg->drive());
-        else if (loop == "pitch")
-          c = std::make_unique<PitchController>(g, weights);
+        else if (loop == "depth")
+          c = std::make_unique<OffsetController>(OffsetController::Measure::Depth, g, weights);
+        else if (loop == "head-pitch")
+          c = std::make_unique<OffsetController>(OffsetController::Measure::HeadPitch, g, weights);
         else
-          throw std::invalid_argument("loop must be \"speed-frequency\", \"speed-amplitude\" or \"pitch\", got \"" +
-                                      loop + "\"");
+          throw std::invalid_argument("loop must be \"speed-frequency\", \"speed-amplitude\", \"depth\" or "
+                                      "\"head-pitch\", got \"" + loop + "\"");
         ClosedLoopOptions o;
         o.control_dt = control_dt;
         o.duration = duration;
@@ -126,6 +128,8 @@ void bind_cpg(py::module_& m) {
         d["measured"] = to_array(r.measured, {S});
         d["speed"] = to_array(r.speed, {S});
         d["path_pitch"] = to_array(r.path_pitch, {S});
+        d["depth"] = to_array(r.depth, {S});
+        d["head_pitch"] = to_array(r.head_pitch, {S});
         d["x"] = to_array(r.x, {S});
         d["y"] = to_array(r.y, {S});
         d["theta1"] = to_array(r.theta1, {S});

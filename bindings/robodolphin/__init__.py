@@ -19,7 +19,7 @@ from ._version import __version__
 # loads neither the C++ core nor NumPy, so the command line starts fast (`robodolphin --version`).
 _LAZY = {
     "apply_overrides": "config", "default_config": "config", "load_config": "config",
-    "config_gait": ("config", "gait"), "config_robot": ("config", "robot"),
+    "config_cpg": ("config", "cpg"), "config_gait": ("config", "gait"), "config_robot": ("config", "robot"),
     "FourierGait": "gait", "WaveParams": "gait", "fit_gait": "gait",
     "ModelBuildError": "models", "ConfigError": "schema",
     "SimulationError": "sim", "SimulationResult": "sim", "simulate": "sim",
@@ -106,6 +106,6 @@ def available_models() -> list[int]:
 
 __all__ = [
     "ConfigError", "FourierGait", "ModelBuildError", "SimulationError", "SimulationResult", "WaveParams",
-    "apply_overrides", "available_models", "config_gait", "config_robot", "default_config",
+    "apply_overrides", "available_models", "config_cpg", "config_gait", "config_robot", "default_config",
     "fit_gait", "load_config", "maneuver", "model", "simulate", "turn", "__version__",
 ]

@@ -428,6 +428,14 @@ def generated_gait(cfg: dict, core: "_core.FourierGait") -> "_core.FourierGait":
     return cpg.gait()
 
 
+def cpg(cfg: dict) -> "_core.Cpg":
+    """The CPG of a configuration (docs/model.md §17): the commanded gait's shapes under the
+    ``gait.cpg_*`` drive and constants, whatever ``gait.generator`` says. ``cpg.gait()`` is its
+    gait; ``cpg.with_drive(frequency=, amplitude=, offset=)`` a new drive (Hz, 1, rad per joint)."""
+    core = core_gait(gait(cfg))
+    return generated_gait({**cfg, "gait": {**cfg["gait"], "generator": "cpg"}}, core).cpg
+
+
 def fluke_modification(cfg: dict) -> FlukeModification:
     """What (k_amp, psi_deg) modify in this configuration: gait.fluke_reference, gait.psi_sense,
     gait.psi_unit (docs/model.md §7.5; the defaults are the joint angle, a lead, a phase)."""

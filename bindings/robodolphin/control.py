@@ -18,20 +18,23 @@ from . import _core
 from . import config as _config
 from .schema import ConfigError
 
-LOOPS = ("speed-frequency", "speed-amplitude", "pitch")
+LOOPS = ("speed-frequency", "speed-amplitude", "depth", "head-pitch")
 
-# Per loop: the setpoint's unit, the defaults (before, after, kp, ki, u_min, u_max) and what the
-# output is.  The gains were tuned on the paper's robot (docs/model.md §18.3): PI on the
-# cycle-averaged measurement, integral time kp/ki of about one second.
+# Per loop: the setpoint's unit, the defaults (setpoints, gains, output limits, step time and run
+# length) and what the output is.  The gains were tuned on the paper's robot by hand, a few runs
+# each (docs/model.md §18.3); kp, ki are in the core's units: the output (Hz, 1 or rad) per the
+# measured quantity (m/s, m or rad), ki per second as well.  The depth plant integrates (an offset
+# held at 0 holds the depth), so its loop is P only.
 DEFAULTS: dict[str, dict[str, Any]] = {
-    "speed-frequency": dict(unit="m/s", before=0.4, after=0.5, kp=4.0, ki=4.0, u_min=0.5, u_max=5.0,
-                            output="frequency", output_unit="Hz"),
-    "speed-amplitude": dict(unit="m/s", before=0.4, after=0.5, kp=2.0, ki=2.0, u_min=0.1, u_max=2.0,
-                            output="amplitude", output_unit="1"),
-    "pitch": dict(unit="deg", before=0.0, after=10.0, kp=0.5, ki=0.5, u_min=-20.0, u_max=20.0,
-                  output="offset", output_unit="deg"),
+    "speed-frequency": dict(unit="m/s", before=0.4, after=0.5, kp=15.0, ki=3.0, u_min=0.5, u_max=5.0,
+                            t_step=30.0, duration=50.0, output="frequency", output_unit="Hz", scale=1.0),
+    "speed-amplitude": dict(unit="m/s", before=0.4, after=0.5, kp=3.0, ki=0.5, u_min=0.1, u_max=2.0,
+                            t_step=30.0, duration=50.0, output="amplitude", output_unit="1", scale=1.0),
+    "depth": dict(unit="m", before=0.0, after=0.3, kp=0.2, ki=0.0, u_min=-20.0, u_max=20.0,
+                  t_step=10.0, duration=40.0, output="offset", output_unit="deg", scale=1.0),
+    "head-pitch": dict(unit="deg", before=0.0, after=-10.0, kp=0.1, ki=0.3, u_min=-20.0, u_max=20.0,
+                       t_step=20.0, duration=40.0, output="offset", output_unit="deg", scale=math.radians(1.0)),
 }
-
 
 @dataclass
 class StepResponse:
@@ -53,7 +56,7 @@ def _check(name: str, value: float, lo: float, hi: float, unit: str, lo_open: bo
 
 
 def step_response(cfg: dict | None = None, loop: str = "speed-frequency", *, before: float | None = None,
-                  after: float | None = None, t_step: float = 10.0, duration: float = 25.0,
+                  after: float | None = None, t_step: float | None = None, duration: float | None = None,
                   control_dt: float = 0.05, kp: float | None = None, ki: float | None = None,
                   u_min: float | None = None, u_max: float | None = None, band: float = 0.05,
                   window: float = 2.0) -> StepResponse:
@@ -63,8 +66,8 @@ def step_response(cfg: dict | None = None, loop: str = "speed-frequency", *, bef
     ``window`` s, the setpoint's unit).
 
     The configuration's gait is the CPG's shape (``gait.generator`` need not be ``"cpg"``: the loop
-    always runs the CPG, from ``gait.cpg_*``). Speeds in m/s; pitch setpoints and the pitch loop's
-    output limits in degrees (radians inside).
+    always runs the CPG, from ``gait.cpg_*``). Speeds in m/s, depths in m (+ down), head pitch in
+    degrees (+ nose up); the offset loops' output limits in degrees (radians inside).
     """
     cfg = _config.default_config() if cfg is None else cfg
     if loop not in LOOPS:
@@ -76,10 +79,15 @@ def step_response(cfg: dict | None = None, loop: str = "speed-frequency", *, bef
     ki = d["ki"] if ki is None else ki
     u_min = d["u_min"] if u_min is None else u_min
     u_max = d["u_max"] if u_max is None else u_max
-    pitch = loop == "pitch"
-    lim = 90.0 if pitch else 10.0
-    before = _check("setpoint before", before, -lim if pitch else 0.0, lim, d["unit"])
-    after = _check("setpoint after", after, -lim if pitch else 0.0, lim, d["unit"])
+    t_step = d["t_step"] if t_step is None else t_step
+    duration = d["duration"] if duration is None else duration
+    offset = d["output"] == "offset"
+    lo, hi = {"m/s": (0.0, 10.0), "m": (-100.0, 100.0), "deg": (-90.0, 90.0)}[d["unit"]]
+    before = _check("setpoint before", before, lo, hi, d["unit"])
+    after = _check("setpoint after", after, lo, hi, d["unit"])
+    if offset:
+        u_min = _check("u_min", u_min, -90.0, 90.0, "deg")
+        u_max = _check("u_max", u_max, -90.0, 90.0, "deg")
     if before == after:
         raise ConfigError("the setpoint must step: before and after are equal")
     duration = _check("duration", duration, 0.0, 1000.0, "s", lo_open=True)
@@ -94,30 +102,28 @@ def step_response(cfg: dict | None = None, loop: str = "speed-frequency", *, bef
     robot = _config.robot(cfg)
     if not isinstance(robot, _core.Robot):
         raise ConfigError("control runs the planar chain: robot.joint_axes must be []")
-    g = cfg["gait"]
-    gait = _config.generated_gait({**cfg, "gait": {**g, "generator": "cpg"}},
-                                  _config.core_gait(_config.gait(cfg)))
-    cpg = gait.cpg
+    cpg = _config.cpg(cfg)
     if control_dt > 0.25 / cpg.frequency:
         raise ConfigError(f"control_dt must be at most a quarter of the CPG period ({0.25 / cpg.frequency:.4g} s "
                           f"at {cpg.frequency:.4g} Hz), got {control_dt:g} s")
-    scale = math.radians(1.0) if pitch else 1.0
+    scale = d["scale"]  # the setpoint's unit to the core's (deg to rad)
+    out_scale = math.radians(1.0) if offset else 1.0  # the output limits' unit to the core's
     sim = cfg["sim"]
     try:
-        raw = _core.run_closed_loop(robot, cpg, loop, kp, ki, u_min * scale, u_max * scale, before * scale,
-                                    after * scale, t_step, control_dt, duration, sim["rtol"], sim["atol"],
+        raw = _core.run_closed_loop(robot, cpg, loop, kp, ki, u_min * out_scale, u_max * out_scale,
+                                    before * scale, after * scale, t_step, control_dt, duration, sim["rtol"], sim["atol"],
                                     sim["integrator"] if sim["integrator"] != "rk4" else "dopri5")
     except ValueError as e:
         raise ConfigError(str(e)) from None
     f = _core.step_figures(raw["t"], raw["measured"], before * scale, after * scale, t_step, band, window)
     f = dict(f)
     f["steady_error"] /= scale
-    series = {k: np.asarray(raw[k]) for k in ("t", "setpoint", "measured", "speed", "path_pitch", "x", "y",
-                                             "theta1", "frequency", "amplitude", "offset")}
-    if pitch:
-        series["setpoint"] = np.degrees(series["setpoint"])
-        series["measured"] = np.degrees(series["measured"])
+    series = {k: np.asarray(raw[k]) for k in ("t", "setpoint", "measured", "speed", "path_pitch", "depth",
+                                             "head_pitch", "x", "y", "theta1", "frequency", "amplitude", "offset")}
+    series["setpoint"] = series["setpoint"] / scale
+    series["measured"] = series["measured"] / scale
     units = {"t": "s", "setpoint": d["unit"], "measured": d["unit"], "speed": "m/s", "path_pitch": "rad",
+             "depth": "m", "head_pitch": "rad",
              "x": "m", "y": "m", "theta1": "rad", "frequency": "Hz", "amplitude": "1", "offset": "rad",
              "rise_time": "s", "overshoot": "%", "settling_time": "s", "steady_error": d["unit"]}
     settings = dict(loop=loop, before=before, after=after, t_step=t_step, duration=duration, control_dt=control_dt,
@@ -130,10 +136,11 @@ def step_response(cfg: dict | None = None, loop: str = "speed-frequency", *, bef
 def step_figure(resp: StepResponse, ax=None):
     """The step response: measured and setpoint over time, and the controller's output below.
     Returns the Figure (draws into ``ax``, a pair of axes, when given)."""
-    import matplotlib.pyplot as plt
+    from .figures import new_figure
 
     if ax is None:
-        fig, ax = plt.subplots(2, 1, figsize=(7, 5), sharex=True, constrained_layout=True)
+        fig = new_figure(7, 5)
+        ax = fig.subplots(2, 1, sharex=True)
     else:
         fig = ax[0].figure
     s, u = resp.series, resp.units
@@ -144,7 +151,8 @@ def step_figure(resp: StepResponse, ax=None):
              f"settling ({100 * f['band']:.0f} %) {f['settling_time']:.2f} s, steady error "
              f"{f['steady_error']:.3g} {u['steady_error']}")
     ax[0].set_title(title, fontsize=9)
-    ax[0].set_ylabel(f"{'path pitch' if resp.loop == 'pitch' else 'speed'} ({u['measured']})")
+    name = {"depth": "depth", "head-pitch": "head pitch"}.get(resp.loop, "speed")
+    ax[0].set_ylabel(f"{name} ({u['measured']})")
     ax[0].legend(fontsize=8)
     out = resp.settings["output"]
     y = np.degrees(s["offset"][:, 0]) if out == "offset" else s[out]
@@ -157,7 +165,8 @@ def step_figure(resp: StepResponse, ax=None):
 def write_csv(resp: StepResponse, path: str) -> None:
     """The series, one row per control instant, with the units in the header."""
     s, u = resp.series, resp.units
-    cols = ["t", "setpoint", "measured", "speed", "path_pitch", "x", "y", "theta1", "frequency", "amplitude"]
+    cols = ["t", "setpoint", "measured", "speed", "path_pitch", "depth", "head_pitch", "x", "y", "theta1",
+            "frequency", "amplitude"]
     J = s["offset"].shape[1]
     header = [f"{c} ({u[c]})" for c in cols] + [f"offset_{j + 2} (rad)" for j in range(J)]
     data = np.column_stack([s[c] for c in cols] + [s["offset"]])

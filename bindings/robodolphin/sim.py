@@ -240,7 +240,8 @@ def simulate(
         samples_per_period: Recorded samples per period; default ``sim.samples_per_period``.
         sample_times: Explicit sample times (s, increasing) instead of ``samples_per_period``.
         y0: The initial state: (x, y, theta_1, u_1, u_2, u_3) in prescribed mode, (q, u) in
-            torque-driven mode.
+            torque-driven mode; with ``gait.generator = "cpg"`` optionally followed by the CPG's
+            5 (N - 1) states (a previous run's ``y_end``), else they start at ``gait.cpg_start``.
         t0: The start time (s).
         integrator: One of ``config.INTEGRATORS`` (``dopri5``, ``dop853``, ``cvode``, ``rk4``); default
             ``sim.integrator``.

@@ -56,12 +56,14 @@ def add_parsers(sub) -> None:
     add_common(p)
     add_format(p)
     p.add_argument("--loop", choices=control.LOOPS, default="speed-frequency",
-                   help="speed through the CPG frequency or amplitude (m/s), or path pitch through the joints' "
-                        "offset (deg)")
-    p.add_argument("--before", type=float, default=None, help="setpoint before the step (m/s or deg; default per loop)")
+                   help="speed through the CPG frequency or amplitude (m/s), or depth (m, + down) or the head's "
+                        "pitch (deg) through the joints' offset")
+    p.add_argument("--before", type=float, default=None, help="setpoint before the step (m/s, m or deg; default per loop)")
     p.add_argument("--after", type=float, default=None, help="setpoint after the step (default per loop)")
-    p.add_argument("--step-time", type=float, default=10.0, help="time of the step (s)")
-    p.add_argument("--duration", type=float, default=25.0, help="run length from rest (s), at most 1000")
+    p.add_argument("--step-time", type=float, default=None, help="time of the step (s; default per loop: 30 for "
+                                                                  "speed, 10 for depth, 20 for head pitch)")
+    p.add_argument("--duration", type=float, default=None, help="run length from rest (s), at most 1000 (default "
+                                                                 "per loop: 50 for speed, 40 for depth and head pitch)")
     p.add_argument("--control-dt", type=float, default=0.05,
                    help="control step (s), in [0.001, 1] and at most a quarter of the CPG period")
     p.add_argument("--kp", type=float, default=None, help="proportional gain (output unit per setpoint unit)")

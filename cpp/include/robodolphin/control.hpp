@@ -2,13 +2,15 @@
 //
 // The loop (run_closed_loop, cpp/src/control/closed_loop.cpp): from the chain's state at t_k the
 // core integrates one control step dt with the CPG's drive held, measures, and the controller
-// sets the drive for the next step.  The measurement is cycle-averaged: the head point O1's
-// displacement over the last CPG period T = 1/f (positions at the control instants, linearly
-// interpolated at t - T; before one period has passed, over the time since the start),
-//   speed U = |r(t) - r(t - T)| / T (m/s),   path pitch gamma = atan2(dy, dx) (rad, + nose up),
-// with y vertically up (the planar chain swims in the vertical plane, docs/model.md §1).
-// Averaging over a whole beat removes the within-cycle surge and heave exactly on a periodic
-// motion, which a low-pass filter only attenuates.
+// sets the drive for the next step.  Every measurement is cycle-averaged over the last CPG period
+// T = 1/f (before one period has passed, over the time since the start):
+//   speed U = |r(t) - r(t - T)| / T (m/s), r = O1's position, and the path pitch gamma =
+//   atan2(dy, dx) of that displacement (rad, + climbing);
+//   depth = the mean of -y_O1 over the period (m, + down), head pitch = the mean of theta_1 (rad,
+//   + nose up), each from the integral of its samples (8 per control step, trapezoidal).
+// y is vertically up: the planar chain swims in the vertical plane (docs/model.md §1).  Averaging
+// over a whole beat removes the within-cycle surge and heave exactly on a periodic motion, which
+// a low-pass filter only attenuates; it delays the measurement by about T/2.
 #pragma once
 
 #include <memory>
@@ -25,7 +27,8 @@ struct ControlMeasurement {
   double t = 0.0;            // s
   double speed = 0.0;        // cycle-averaged U, m/s
   double path_pitch = 0.0;   // cycle-averaged gamma, rad
-  double depth = 0.0;        // -y of O1, m (instantaneous)
+  double depth = 0.0;        // cycle-averaged -y of O1, m
+  double head_pitch = 0.0;   // cycle-averaged theta_1, rad
 };
 
 // A PI law u = u0 + kp e + ki I, I' = e while u stays inside [u_min, u_max] (conditional
@@ -64,19 +67,27 @@ class SpeedController : public Controller {
   double u0_, integral_ = 0.0;
 };
 
-// Pitch control (rad) through the joints' offset: a PI on the cycle-averaged path pitch gives a
-// common offset delta (rad) on every joint (weights: per joint, default all 1), which bends the
-// chain and turns its path in the vertical plane.
-class PitchController : public Controller {
+// Depth (m) or head pitch (rad) control through the joints' offset.  A common offset delta on
+// every joint (weights per joint, default all 1) bends the chain: the tail up for delta > 0, which
+// pitches the head down and, for a while, turns the path up.  The path's climb then washes out
+// (the buoyancy moment restores the body's attitude: docs/model.md §18.2), so the depth moves by
+// a finite amount per offset (a lag, which a PI holds) and the path pitch has no steady gain (a
+// PI cannot hold it: not offered).  Both plants have a negative gain (delta > 0: shallower, head
+// down), so the law is delta = -(kp e + ki I), e = setpoint - measured.
+class OffsetController : public Controller {
  public:
-  PitchController(PiGains gains, std::vector<double> weights);
-  const char* name() const override { return "pitch"; }
-  const char* unit() const override { return "rad"; }
-  double measured(const ControlMeasurement& m) const override { return m.path_pitch; }
+  enum class Measure { Depth, HeadPitch };
+  OffsetController(Measure measure, PiGains gains, std::vector<double> weights);
+  const char* name() const override { return measure_ == Measure::Depth ? "depth" : "head-pitch"; }
+  const char* unit() const override { return measure_ == Measure::Depth ? "m" : "rad"; }
+  double measured(const ControlMeasurement& m) const override {
+    return measure_ == Measure::Depth ? m.depth : m.head_pitch;
+  }
   CpgDrive update(const ControlMeasurement& m, double setpoint, const CpgDrive& current, double dt) override;
 
  private:
-  PiGains g_;
+  Measure measure_;
+  PiGains g_;  // on delta (rad); u_min, u_max: delta's limits
   std::vector<double> w_;
   double integral_ = 0.0;
 };
@@ -98,6 +109,7 @@ struct ClosedLoopOptions {
 struct ClosedLoopResult {
   std::vector<double> t, setpoint, measured;  // s; the controller's unit
   std::vector<double> speed, path_pitch;      // m/s, rad (cycle-averaged)
+  std::vector<double> depth, head_pitch;      // m, rad (cycle-averaged)
   std::vector<double> x, y, theta1;           // O1 (m) and the head's angle (rad)
   std::vector<double> frequency, amplitude;   // the drive held over the step that starts here, Hz, 1
   std::vector<double> offset;                 // steps x joints, rad
@@ -112,8 +124,8 @@ ClosedLoopResult run_closed_loop(const Robot& robot, std::shared_ptr<const Cpg> 
 // The step response's figures (docs/model.md §18.3) from the measured series after t_step:
 //   rise_time: from 10 % to 90 % of the step (s; NaN if never reached),
 //   overshoot: the largest excursion beyond `after`, % of |after - before| (>= 0),
-//   settling_time: from t_step until the measured stays within band (a fraction of the step) of
-//     `after` to the end (s; NaN if it never does),
+//   settling_time: from t_step to the first instant from which every measured value to the end is
+//     within band (a fraction of the step) of `after` (s; NaN if there is none),
 //   steady_error: after - the mean measured over the last `window` s (the controller's unit).
 struct StepFigures {
   double rise_time, overshoot, settling_time, steady_error, band;

@@ -51,7 +51,9 @@ ClosedLoopResult run_closed_loop(const Robot& robot, std::shared_ptr<const Cpg> 
   ClosedLoopResult r;
   const long steps = static_cast<long>(std::llround(o.duration / o.control_dt));
   const int J = cpg->joints();
-  std::vector<double> y;  // empty: from rest (the chain) and the CPG's start state
+  constexpr int kSub = 8;  // samples per control step for the depth's and head pitch's integrals
+  std::vector<double> y;   // empty: from rest (the chain) and the CPG's start state
+  std::vector<double> int_y{0.0}, int_th{0.0};  // integrals of y_O1 and theta_1 from 0 to each instant
   double t = 0.0;
   CpgDrive drive = cpg->drive();
   for (long k = 0;; ++k) {
@@ -63,15 +65,18 @@ ClosedLoopResult run_closed_loop(const Robot& robot, std::shared_ptr<const Cpg> 
     r.theta1.push_back(th1);
     ControlMeasurement m;
     m.t = t;
-    m.depth = -yy;
     const double T = 1.0 / drive.frequency, span = std::min(T, t);
     if (span > 0) {
       const double dx = x - back(r.t, r.x, t - span), dy = yy - back(r.t, r.y, t - span);
       m.speed = std::hypot(dx, dy) / span;
       m.path_pitch = std::atan2(dy, dx);
+      m.depth = -(int_y.back() - back(r.t, int_y, t - span)) / span;
+      m.head_pitch = (int_th.back() - back(r.t, int_th, t - span)) / span;
     }
     r.speed.push_back(m.speed);
     r.path_pitch.push_back(m.path_pitch);
+    r.depth.push_back(m.depth);
+    r.head_pitch.push_back(m.head_pitch);
     r.measured.push_back(controller.measured(m));
     r.setpoint.push_back(setpoint.at(t));
     if (k > 0) drive = controller.update(m, setpoint.at(t), drive, o.control_dt);
@@ -81,20 +86,33 @@ ClosedLoopResult run_closed_loop(const Robot& robot, std::shared_ptr<const Cpg> 
     if (k == steps) break;
     // One control step with the drive held.
     const FourierGait gait = FourierGait::from_cpg(cpg->with_drive(drive));
+    const double t1 = (k + 1) * o.control_dt;
     SimOptions so;
     so.t0 = t;
     so.y0 = y;
-    so.periods = o.control_dt / gait.period();
-    so.sample_times = {t + o.control_dt};
+    so.periods = (t1 - t) / gait.period();
+    for (int i = 1; i <= kSub; ++i) so.sample_times.push_back(i == kSub ? t1 : t + (t1 - t) * i / kSub);
     so.rtol = o.rtol;
     so.atol = o.atol;
     so.integrator = o.integrator;
     so.record = true;
     so.dense_figures = false;
     const SimResult s = simulate(robot, gait, so);
+    const int nq = robot.links() + 2;
+    double iy = int_y.back(), ith = int_th.back(), ta = t, ya = yy, tha = th1;
+    for (int i = 0; i < s.samples; ++i) {
+      const double tb = s.t[i], yb = s.q[i * nq + 1], thb = s.q[i * nq + 2];
+      iy += 0.5 * (tb - ta) * (ya + yb);
+      ith += 0.5 * (tb - ta) * (tha + thb);
+      ta = tb;
+      ya = yb;
+      tha = thb;
+    }
+    int_y.push_back(iy);
+    int_th.push_back(ith);
     y = s.y_end;
     r.rhs_evals += s.rhs_evals;
-    t = (k + 1) * o.control_dt;
+    t = t1;
   }
   r.y_end = y;
   return r;
@@ -109,7 +127,6 @@ StepFigures step_figures(const std::vector<double>& t, const std::vector<double>
   StepFigures f{nan, 0.0, nan, nan, band, false};
   const double step = s.after - s.before;
   if (step == 0.0) throw std::invalid_argument("step_figures needs a step (before != after)");
-  const double sign = step > 0 ? 1.0 : -1.0;
   double t10 = nan, t90 = nan, peak = 0.0;
   for (std::size_t i = 0; i < t.size(); ++i) {
     if (t[i] < s.t_step) continue;
@@ -118,24 +135,20 @@ StepFigures step_figures(const std::vector<double>& t, const std::vector<double>
     if (std::isnan(t90) && p >= 0.9) t90 = t[i];
     peak = std::max(peak, p - 1.0);
   }
-  (void)sign;
   f.rise_time = t90 - t10;
   f.overshoot = 100.0 * peak;
-  // Settling: the last instant outside the band, then in it to the end.
-  double last_out = s.t_step;
-  bool any_in = false;
+  // Settling: the first instant from which every value to the end is within the band.
+  double entered = nan;
   for (std::size_t i = 0; i < t.size(); ++i) {
     if (t[i] < s.t_step) continue;
-    if (std::fabs(v[i] - s.after) > band * std::fabs(step)) {
-      last_out = t[i];
-      any_in = false;
-    } else {
-      any_in = true;
-    }
+    if (std::fabs(v[i] - s.after) > band * std::fabs(step))
+      entered = nan;
+    else if (std::isnan(entered))
+      entered = t[i];
   }
-  if (any_in) {
+  if (!std::isnan(entered)) {
     f.settled = true;
-    f.settling_time = last_out - s.t_step;
+    f.settling_time = entered - s.t_step;
   }
   double sum = 0.0;
   int n = 0;
