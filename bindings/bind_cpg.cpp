@@ -90,6 +90,10 @@ void bind_cpg(py::module_& m) {
       .def("gait", [](const std::shared_ptr<Cpg>& c) { return FourierGait::from_cpg(c); },
            "the gait it generates: the prescribed and tracking modes integrate its states");
 
+  m.def("make_cpg", [](const FourierGait& shape, const ParamSet& params) { return mutable_ptr(make_cpg(shape, params)); },
+        py::arg("shape"), py::arg("params"),
+        "the CPG of the gait.cpg_* keys on the shapes of `shape` (docs/model.md §17)");
+
   // The feedback loop (docs/model.md §18): one call runs the whole closed loop in C++.
   m.def(
       "run_closed_loop",

@@ -99,7 +99,7 @@ def main(argv=None) -> int:
     resp = control.step_response(cfg, "speed-frequency")
     p2 = os.path.join(args.out, "control_step_response.png")
     figures.save(control.step_figure(resp), p2)
-    print(json.dumps({"figures": [p1, p2], "mean_forward_speed_last_2s_m_per_s": means, "r_end": run["r_end"],
+    print(json.dumps({"figures": [p1, p2], "mean_speed_over_the_last_beat_m_per_s": means, "r_end": run["r_end"],
                       "step_response": {k: (float(v) if not isinstance(v, bool) else v) for k, v in resp.figures.items()},
                       "settings": {k: v for k, v in resp.settings.items() if k != "measurement"}}, indent=1))
     return 0

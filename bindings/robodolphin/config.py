@@ -414,17 +414,10 @@ def generated_gait(cfg: dict, core: "_core.FourierGait") -> "_core.FourierGait":
         return core
     if _spatial.joint_axes(cfg):
         raise ConfigError('gait.generator = "cpg" drives the planar chain only (robot.joint_axes must be [])')
-    f = float(g["cpg_frequency_ratio"]) * core.omega / (2 * math.pi)
-    if f > 20.0:
-        raise ConfigError(f"gait.cpg_frequency_ratio gives f = {f:.4g} Hz; at most 20 Hz (ratio x wave.f <= 20)")
-    offset = [math.radians(float(v)) for v in g["cpg_offset_deg"]]
-    if offset and len(offset) != core.joints:
-        raise ConfigError(f"gait.cpg_offset_deg needs {core.joints} entries (one per joint) or none, got {len(offset)}")
     try:
-        cpg = _core.Cpg(core, f, float(g["cpg_amplitude"]), offset, float(g["cpg_coupling"]),
-                        float(g["cpg_amplitude_rate"]), float(g["cpg_offset_rate"]), g["cpg_start"])
+        cpg = _core.make_cpg(core, parameters(cfg))  # the gait.cpg_* keys, read by C++ (cpp/src/cpg_params.cpp)
     except ValueError as e:
-        raise ConfigError(f"gait.cpg_*: {e}") from None
+        raise ConfigError(str(e)) from None
     return cpg.gait()
 
 

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "robodolphin/actuator.hpp"
+#include "robodolphin/cpg.hpp"
 #include "robodolphin/load.hpp"
 #include "robodolphin/spatial_load.hpp"
 #include "robodolphin/spatial_robot.hpp"
@@ -249,6 +250,8 @@ std::vector<ParamSpec> parameter_specs() {
   for (const LoadType& t : load_types()) out.insert(out.end(), t.params.begin(), t.params.end());
   const std::vector<ParamSpec> actuators = actuator_specs();
   out.insert(out.end(), actuators.begin(), actuators.end());
+  const std::vector<ParamSpec> cpg = cpg_specs();  // the CPG's [gait] keys (docs/model.md §17)
+  out.insert(out.end(), cpg.begin(), cpg.end());
   // The spatial chain's keys (docs/model.md §15): read by SpatialRobot, accepted (unused) by Robot.
   for (const ParamSpec& s : spatial_parameter_specs()) out.push_back(s);
   return out;

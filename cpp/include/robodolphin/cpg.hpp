@@ -20,6 +20,8 @@
 #include <string>
 #include <vector>
 
+#include "robodolphin/params.hpp"
+
 namespace robodolphin {
 
 class FourierGait;
@@ -88,5 +90,13 @@ class Cpg {
   std::vector<double> shifted_;  // joints x 2H: (alpha_k, beta_k)
   std::vector<double> phi_, mean_;
 };
+
+// The [gait] keys of the CPG (cpp/src/cpg_params.cpp; in parameter_specs()): gait.generator and
+// gait.cpg_*.  cpg_selected: gait.generator = "cpg".  make_cpg: the CPG on the shapes of `shape`
+// (the commanded gait) under those keys, f = cpg_frequency_ratio x the shape's frequency; throws
+// std::invalid_argument naming the key.
+std::vector<ParamSpec> cpg_specs();
+bool cpg_selected(const ParamSet& params);
+std::shared_ptr<const Cpg> make_cpg(const FourierGait& shape, const ParamSet& params);
 
 }  // namespace robodolphin
