@@ -24,7 +24,8 @@ const ParamSpec kGenerator = choice("generator", {"fourier", "cpg"},
                                     "\"fourier\": the fitted Fourier gait; \"cpg\": coupled phase oscillators driving "
                                     "the fitted shapes, integrated beside the chain (docs/model.md §17)");
 const ParamSpec kRatio = number("cpg_frequency_ratio", "1", 1.0, 0.0, 10.0, true,
-                                "CPG drive frequency f / the fitted gait's (f at most 20 Hz)");
+                                "CPG drive frequency f / the commanded gait's (wave.f or gait.frequency_hz; f at "
+                                "most 20 Hz)");
 const ParamSpec kAmplitude = number("cpg_amplitude", "1", 1.0, 0.0, 10.0, false,
                                     "CPG drive amplitude A (1 = the fitted wave's)");
 const ParamSpec kOffset = [] {
