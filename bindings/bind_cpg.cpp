@@ -1,4 +1,4 @@
-// The CPG gait generator (docs/model.md §17): its drive, its states and outputs, and the gait it
+// The CPG gait generator (docs/model.md §18): its drive, its states and outputs, and the gait it
 // generates.
 #include "robodolphin/control.hpp"
 #include "robodolphin/cpg.hpp"
@@ -20,7 +20,7 @@ std::vector<double> state_of(const Cpg& c, const Array& s) { return vec(s, c.sta
 void bind_cpg(py::module_& m) {
   py::class_<Cpg, std::shared_ptr<Cpg>>(m, "Cpg",
                                         "Coupled phase oscillators with amplitude and offset dynamics driving the "
-                                        "joints' fitted shapes (docs/model.md §17)")
+                                        "joints' fitted shapes (docs/model.md §18)")
       .def(py::init([](const FourierGait& shape, double frequency, double amplitude, std::vector<double> offset,
                        double coupling, double amplitude_rate, double offset_rate, const std::string& start) {
              CpgDrive d{frequency, amplitude, std::move(offset)};
@@ -92,9 +92,9 @@ void bind_cpg(py::module_& m) {
 
   m.def("make_cpg", [](const FourierGait& shape, const ParamSet& params) { return mutable_ptr(make_cpg(shape, params)); },
         py::arg("shape"), py::arg("params"),
-        "the CPG of the gait.cpg_* keys on the shapes of `shape` (docs/model.md §17)");
+        "the CPG of the gait.cpg_* keys on the shapes of `shape` (docs/model.md §18)");
 
-  // The feedback loop (docs/model.md §18): one call runs the whole closed loop in C++.
+  // The feedback loop (docs/model.md §19): one call runs the whole closed loop in C++.
   m.def(
       "run_closed_loop",
       [](const Robot& robot, const std::shared_ptr<Cpg>& cpg, const std::string& loop, double kp, double ki,

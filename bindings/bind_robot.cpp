@@ -161,7 +161,7 @@ void bind_robot(py::module_& m) {
                                if (!g.cpg()) return py::none();
                                return py::cast(std::const_pointer_cast<Cpg>(g.cpg()));
                              },
-                             "the CPG that generates it (docs/model.md §17), or None")
+                             "the CPG that generates it (docs/model.md §18), or None")
       .def_property_readonly("cpg_states", &FourierGait::cpg_states)
       .def_property_readonly("coeffs",
                              [](const FourierGait& g) {

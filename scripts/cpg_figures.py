@@ -1,5 +1,5 @@
 """The CPG's start from rest and speed change, and a controller's step response (issue #21's note
-figures, docs/model.md §17-18).
+figures, docs/model.md §18-19).
 
 The paper's robot, its fitted gait as the CPG's shape: from rest (r = 0, joints straight) 15 s at
 the fitted frequency (2.22 Hz), then the drive frequency stepped to 1.3 x for 15 s, then the

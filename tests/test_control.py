@@ -1,4 +1,4 @@
-"""Feedback control on the CPG (docs/model.md §18): the shipped loops track a step and settle within
+"""Feedback control on the CPG (docs/model.md §19): the shipped loops track a step and settle within
 their reported figures, the figures of a known response, the stepped loop against one continuous
 run, the bounds, and the ``control`` command."""
 

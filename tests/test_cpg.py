@@ -1,4 +1,4 @@
-"""CPG gaits (docs/model.md §17): the locked output is the fitted wave, q'' is the derivative of q'
+"""CPG gaits (docs/model.md §18): the locked output is the fitted wave, q'' is the derivative of q'
 along the oscillator equations, a start from rest and a frequency step are smooth, the CPG robot's
 periodic orbit is the fitted-gait robot's, and the default stays the Fourier gait bit for bit."""
 

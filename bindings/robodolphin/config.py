@@ -408,7 +408,7 @@ def core_gait(gait: FourierGait) -> "_core.FourierGait":
 
 def generated_gait(cfg: dict, core: "_core.FourierGait") -> "_core.FourierGait":
     """The gait ``gait.generator`` makes of the commanded gait ``core``: itself (``"fourier"``), or the
-    gait of a CPG driving its shapes (``"cpg"``, docs/model.md §17), whose states the core integrates."""
+    gait of a CPG driving its shapes (``"cpg"``, docs/model.md §18), whose states the core integrates."""
     g = cfg["gait"]
     if g["generator"] != "cpg":
         return core
@@ -422,7 +422,7 @@ def generated_gait(cfg: dict, core: "_core.FourierGait") -> "_core.FourierGait":
 
 
 def cpg(cfg: dict) -> "_core.Cpg":
-    """The CPG of a configuration (docs/model.md §17): the commanded gait's shapes under the
+    """The CPG of a configuration (docs/model.md §18): the commanded gait's shapes under the
     ``gait.cpg_*`` drive and constants, whatever ``gait.generator`` says. ``cpg.gait()`` is its
     gait; ``cpg.with_drive(frequency=, amplitude=, offset=)`` a new drive (Hz, 1, rad per joint)."""
     core = core_gait(gait(cfg))

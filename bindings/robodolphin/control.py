@@ -1,4 +1,4 @@
-"""Feedback control of a CPG robot (docs/model.md §18): the step response of a speed or pitch
+"""Feedback control of a CPG robot (docs/model.md §19): the step response of a speed or pitch
 loop, run in the C++ core at a fixed control rate, and its figures.
 
 The controllers are C++ classes (cpp/include/robodolphin/control.hpp); this module checks the
@@ -22,7 +22,7 @@ LOOPS = ("speed-frequency", "speed-amplitude", "depth", "head-pitch")
 
 # Per loop: the setpoint's unit, the defaults (setpoints, gains, output limits, step time and run
 # length) and what the output is.  The gains were tuned on the paper's robot by hand, a few runs
-# each (docs/model.md §18.3); kp, ki are in the core's units: the output (Hz, 1 or rad) per the
+# each (docs/model.md §19.3); kp, ki are in the core's units: the output (Hz, 1 or rad) per the
 # measured quantity (m/s, m or rad), ki per second as well.  The depth plant integrates (an offset
 # held at 0 holds the depth), so its loop is P only.
 DEFAULTS: dict[str, dict[str, Any]] = {

@@ -278,7 +278,7 @@ def simulate(
     if isinstance(gait, _FourierGait):
         core_gait = _config.core_gait(gait)
         if from_config:
-            core_gait = _config.generated_gait(cfg, core_gait)  # gait.generator (docs/model.md §17)
+            core_gait = _config.generated_gait(cfg, core_gait)  # gait.generator (docs/model.md §18)
     elif isinstance(gait, _core.FourierGait):
         core_gait = gait
     else:

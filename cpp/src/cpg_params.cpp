@@ -1,4 +1,4 @@
-// The CPG's configuration keys, section [gait] (docs/model.md §17), and the CPG they make.
+// The CPG's configuration keys, section [gait] (docs/model.md §18), and the CPG they make.
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -22,7 +22,7 @@ ParamSpec number(const char* key, const char* unit, double def, double lo, doubl
 
 const ParamSpec kGenerator = choice("generator", {"fourier", "cpg"},
                                     "\"fourier\": the fitted Fourier gait; \"cpg\": coupled phase oscillators driving "
-                                    "the fitted shapes, integrated beside the chain (docs/model.md §17)");
+                                    "the fitted shapes, integrated beside the chain (docs/model.md §18)");
 const ParamSpec kRatio = number("cpg_frequency_ratio", "1", 1.0, 0.0, 10.0, true,
                                 "CPG drive frequency f / the commanded gait's (wave.f or gait.frequency_hz; f at "
                                 "most 20 Hz)");

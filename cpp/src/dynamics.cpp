@@ -89,7 +89,7 @@ void Dynamics::eval_cpg(const Cpg& cpg, const double* s) {
 
 void Dynamics::set_prescribed_state(double t, const double* y, const FourierGait& gait) {
   if (gait.cpg())
-    eval_cpg(*gait.cpg(), y + 6);  // the CPG's states follow the chain's six (docs/model.md §17.3)
+    eval_cpg(*gait.cpg(), y + 6);  // the CPG's states follow the chain's six (docs/model.md §18.3)
   else
     eval_gait(t, gait);
   q_[0] = y[0];

@@ -250,7 +250,7 @@ std::vector<ParamSpec> parameter_specs() {
   for (const LoadType& t : load_types()) out.insert(out.end(), t.params.begin(), t.params.end());
   const std::vector<ParamSpec> actuators = actuator_specs();
   out.insert(out.end(), actuators.begin(), actuators.end());
-  const std::vector<ParamSpec> cpg = cpg_specs();  // the CPG's [gait] keys (docs/model.md §17)
+  const std::vector<ParamSpec> cpg = cpg_specs();  // the CPG's [gait] keys (docs/model.md §18)
   out.insert(out.end(), cpg.begin(), cpg.end());
   // The spatial chain's keys (docs/model.md §15): read by SpatialRobot, accepted (unused) by Robot.
   for (const ParamSpec& s : spatial_parameter_specs()) out.push_back(s);

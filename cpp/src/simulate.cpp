@@ -66,7 +66,7 @@ std::size_t state_size(const Robot& robot, Mode mode) {
 std::vector<double> chain_initial_state(const Robot& robot, const FourierGait& gait, const SimOptions& opt, Mode mode);
 
 // The chain's initial state, then a CPG gait's: from y0 when it has them, else the CPG's start
-// state at t0 (docs/model.md §17.3).
+// state at t0 (docs/model.md §18.3).
 std::vector<double> initial_state(const Robot& robot, const FourierGait& gait, const SimOptions& opt, Mode mode) {
   std::vector<double> y = chain_initial_state(robot, gait, opt, mode);
   const int nc = mode == Mode::TorqueDriven ? 0 : gait.cpg_states();

@@ -249,7 +249,7 @@ SteadyResult steady_state(const Robot& robot, const FourierGait& gait, const Ste
                           const std::vector<double>* guess, const std::vector<double>* jacobian0) {
   validate(so);
   if (gait.joints() != robot.links() - 1) throw std::invalid_argument("gait joint count does not match the robot");
-  // A CPG gait's periodic orbit has the CPG at its locked state (docs/model.md §17.4): every
+  // A CPG gait's periodic orbit has the CPG at its locked state (docs/model.md §18.4): every
   // period map starts it there at t = 0 and integrates it beside the chain, z the chain's.
   if (gait.cpg() && gait.cpg()->start() != CpgStart::Locked)
     return steady_state(robot, FourierGait::from_cpg(gait.cpg()->with_start(CpgStart::Locked)), so, guess, jacobian0);

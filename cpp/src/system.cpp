@@ -10,7 +10,7 @@ SystemOf<Dyn>::SystemOf(const typename Traits::Robot& robot, const FourierGait& 
       tau_in(robot.links() - 1, 0.0) {
   Traits::start(dyn, g);
   n = prescribed() ? Traits::kPrescribedState : tracking() ? Traits::tracking_state(dyn) : Traits::torque_state(dyn);
-  if (mode != Mode::TorqueDriven) {  // a CPG gait's states after the chain's (docs/model.md §17.3)
+  if (mode != Mode::TorqueDriven) {  // a CPG gait's states after the chain's (docs/model.md §18.3)
     cpg_states = g.cpg_states();
     n += cpg_states;
   }

@@ -1,4 +1,4 @@
-"""``control``: the step response of a speed or pitch loop on a CPG robot (docs/model.md §18)."""
+"""``control``: the step response of a speed or pitch loop on a CPG robot (docs/model.md §19)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-// Feedback controllers on a CPG gait (docs/model.md §18), called at a fixed control rate.
+// Feedback controllers on a CPG gait (docs/model.md §19), called at a fixed control rate.
 //
 // The loop (run_closed_loop, cpp/src/control/closed_loop.cpp): from the chain's state at t_k the
 // core integrates one control step dt with the CPG's drive held, measures, and the controller
@@ -70,7 +70,7 @@ class SpeedController : public Controller {
 // Depth (m) or head pitch (rad) control through the joints' offset.  A common offset delta on
 // every joint (weights per joint, default all 1) bends the chain: the tail up for delta > 0, which
 // pitches the head down and, for a while, turns the path up.  The path's climb then washes out
-// (the buoyancy moment restores the body's attitude: docs/model.md §18.2), so the depth moves by
+// (the buoyancy moment restores the body's attitude: docs/model.md §19.2), so the depth moves by
 // a finite amount per offset (a lag, which a PI holds) and the path pitch has no steady gain (a
 // PI cannot hold it: not offered).  Both plants have a negative gain (delta > 0: shallower, head
 // down), so the law is delta = -(kp e + ki I), e = setpoint - measured.
@@ -121,7 +121,7 @@ struct ClosedLoopResult {
 ClosedLoopResult run_closed_loop(const Robot& robot, std::shared_ptr<const Cpg> cpg, Controller& controller,
                                  const SetpointStep& setpoint, const ClosedLoopOptions& options);
 
-// The step response's figures (docs/model.md §18.3) from the measured series after t_step:
+// The step response's figures (docs/model.md §19.3) from the measured series after t_step:
 //   rise_time: from 10 % to 90 % of the step (s; NaN if never reached),
 //   overshoot: the largest excursion beyond `after`, % of |after - before| (>= 0),
 //   settling_time: from t_step to the first instant from which every measured value to the end is

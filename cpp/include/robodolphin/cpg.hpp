@@ -1,4 +1,4 @@
-// A central pattern generator (CPG) for the prescribed joints (docs/model.md §17): a chain of
+// A central pattern generator (CPG) for the prescribed joints (docs/model.md §18): a chain of
 // coupled phase oscillators, Ijspeert-style, with critically damped amplitude and offset dynamics,
 // one oscillator per joint, whose phase drives that joint's fitted periodic shape.  Its states are
 // integrated as extra ODE states beside the chain's (Dynamics::prescribed and ::tracking):
@@ -69,7 +69,7 @@ class Cpg {
   // s' at the state s (states() entries each).
   void rates(const double* s, double* sdot) const;
   // The joint angles q_i, rates q_i' and accelerations q_i'' at the state s (q'' from the
-  // oscillator equations, exact: docs/model.md §17.2); sdot: when given, the rates are left there.
+  // oscillator equations, exact: docs/model.md §18.2); sdot: when given, the rates are left there.
   void output(const double* s, double* q, double* qd, double* qdd, double* sdot = nullptr) const;
   // The start state at time t: rest (theta_i = phi_i, r = r' = x = x' = 0: the joints straight and
   // still) or the locked state.

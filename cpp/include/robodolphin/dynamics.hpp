@@ -29,7 +29,7 @@ class Dynamics {
   // Prescribed-gait mode.  y = (x, y, theta_1, u_1, u_2, u_3); the joints
   // theta_2..theta_N follow the gait.  Solves the N+2 equations for
   // u_1', u_2', u_3' and the joint torques.  ydot has 6 entries.  A CPG gait (gait.cpg()): y and
-  // ydot have its states after those six, and the joints follow its output (docs/model.md §17).
+  // ydot have its states after those six, and the joints follow its output (docs/model.md §18).
   void prescribed(double t, const double* y, const FourierGait& gait, hydro::Regime regime,
                   double* ydot);
 

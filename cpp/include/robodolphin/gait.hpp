@@ -62,7 +62,7 @@ class FourierGait {
   static FourierGait sinusoids(double omega, const std::vector<double>& amplitude,
                                const std::vector<double>& phase);
 
-  // The gait a CPG generates (docs/model.md §17): its coefficients are the CPG's locked output
+  // The gait a CPG generates (docs/model.md §18): its coefficients are the CPG's locked output
   // (omega = 2 pi f), what eval() gives; the prescribed and tracking modes integrate the CPG's
   // states beside the chain's and take the joints' motion from them instead.  The modifications
   // above (with_fluke, ...) return a plain Fourier gait: apply them to the CPG's shape.

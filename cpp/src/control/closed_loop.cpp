@@ -1,4 +1,4 @@
-// The control loop (docs/model.md §18): one control step of the chain and the CPG at a time, the
+// The control loop (docs/model.md §19): one control step of the chain and the CPG at a time, the
 // drive held over the step, measured by the head point's displacement over the last CPG period.
 #include <algorithm>
 #include <cmath>

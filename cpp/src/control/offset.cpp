@@ -1,4 +1,4 @@
-// Depth and head-pitch control through the joints' offset (docs/model.md §18.2).
+// Depth and head-pitch control through the joints' offset (docs/model.md §19.2).
 #include <cmath>
 
 #include "pi.hpp"

@@ -1,4 +1,4 @@
-// Speed control through the CPG's frequency or amplitude (docs/model.md §18.1).
+// Speed control through the CPG's frequency or amplitude (docs/model.md §19.1).
 #include "pi.hpp"
 
 namespace robodolphin {
