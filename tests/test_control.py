@@ -123,6 +123,9 @@ def test_bounds(kw, match):
 def test_control_command(tmp_path, capsys):
     """`robodolphin control` prints the figures with their units, writes the CSV, the figure and the
     summary; a bad control_dt is exit code 2 with one line naming it."""
+    from robodolphin.cli import control as cli_control
+
+    assert cli_control.LOOPS == control.LOOPS  # the parser's copy of the list
     out = tmp_path / "c"
     assert main(["control", "--loop", "head-pitch", "--duration", "30", "--out", str(out), "--json"]) == 0
     s = json.loads(capsys.readouterr().out)

@@ -5,14 +5,18 @@ from __future__ import annotations
 import os
 import time
 
-from .. import control
-from .. import figures
-from ..provenance import provenance
-from ..writers import write_json
 from .common import add_common, add_format, emit, load, out_dir, parser
+
+# robodolphin.control.LOOPS, spelled here so that --help loads neither NumPy nor the core (tests/test_control.py
+# checks that they are the same).
+LOOPS = ("speed-frequency", "speed-amplitude", "depth", "head-pitch")
 
 
 def cmd_control(args, argv) -> int:
+    from .. import control, figures
+    from ..provenance import provenance
+    from ..writers import write_json
+
     cfg = load(args)
     t0 = time.perf_counter()
     r = control.step_response(cfg, args.loop, before=args.before, after=args.after, t_step=args.step_time,
@@ -55,7 +59,7 @@ def add_parsers(sub) -> None:
                "step_response.png (--format adds .svg/.pdf) and summary.json.")
     add_common(p)
     add_format(p)
-    p.add_argument("--loop", choices=control.LOOPS, default="speed-frequency",
+    p.add_argument("--loop", choices=LOOPS, default="speed-frequency",
                    help="speed through the CPG frequency or amplitude (m/s), or depth (m, + down) or the head's "
                         "pitch (deg) through the joints' offset")
     p.add_argument("--before", type=float, default=None, help="setpoint before the step (m/s, m or deg; default per loop)")
