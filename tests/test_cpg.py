@@ -5,12 +5,15 @@ periodic orbit is the fitted-gait robot's, and the default stays the Fourier gai
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import robodolphin as rd
 from robodolphin import _core
+
+from helpers import run_cli
 
 
 @pytest.fixture(scope="module")
@@ -170,3 +173,60 @@ def test_config_cpg_run_and_bounds():
         rd.simulate(rd.load_config(overrides=['gait.generator="cpg"', "gait.cpg_frequency_ratio=10"]), periods=1)
     with pytest.raises(ValueError, match="cpg frequency"):
         _core.Cpg(rd.config.core_gait(rd.config.gait(rd.load_config())), frequency=25.0)
+
+
+# The commands that run the fitted gait's steady cycle refuse a CPG drive whose locked cycle is not the
+# fitted gait (one line naming gait.generator and the key, exit 2), and run as before at the default drive.
+_CPG_DRIVE = ["--set", 'gait.generator="cpg"', "--set", "gait.cpg_frequency_ratio=1.2"]
+_XH430 = str(Path(__file__).resolve().parents[1] / "configs" / "xh430_w350.toml")
+
+
+@pytest.mark.parametrize("argv", [
+    ["simulate", "--periods", "2"],
+    ["sweep", "--k-amp", "1:1:1", "--psi-deg", "0:0:1"],
+    ["optimize", "--k-amp", "1:1:1", "--psi-deg", "0:0:1"],
+    ["feasibility", "--config", _XH430, "--k-amp", "1:1:1", "--psi-deg", "0:0:1"],
+    ["report", "--quick"],
+    ["gait"],
+], ids=lambda a: a[0])
+def test_cli_refuses_a_cpg_drive_it_would_not_honour(argv, tmp_path):
+    p = run_cli([*argv, *_CPG_DRIVE, "--out", tmp_path / "out"])
+    assert p.returncode == 2, p.stderr
+    line = p.stderr.strip()
+    assert "\n" not in line and f"robodolphin {argv[0]}: error:" in line
+    assert 'gait.generator = "cpg"' in line and "gait.cpg_frequency_ratio = 1.2" in line and "rd.simulate" in line
+    assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
+
+
+def test_python_refuses_a_cpg_drive_it_would_not_honour():
+    from robodolphin import actuators, optimize, point, report, study, sweep
+
+    cfg = rd.load_config(overrides=['gait.generator="cpg"', "gait.cpg_offset_deg=[0, 0, 5]"])
+    s = point.settings_from_config(cfg, "steady")
+    xh = rd.load_config(_XH430, overrides=['gait.generator="cpg"', "gait.cpg_amplitude=0.8"])
+    for call in (lambda: study.study_point(cfg, 1.0, 0.0, periods=2),
+                 lambda: sweep.run_sweep(cfg, [(1.0, 0.0)], s, progress=False),
+                 lambda: optimize.optimize(cfg, [], "steady", ((0.5, 1.5), (0.0, 90.0)), s),
+                 lambda: actuators.feasibility_map(xh, [1.0], [0.0], 5.0),
+                 lambda: report.run(cfg, "/nonexistent/never-written", quick=True, progress=False)):
+        with pytest.raises(rd.ConfigError, match=r'gait\.generator = "cpg" with gait\.cpg_(offset_deg|amplitude)'):
+            call()
+    # A sweep that varies the drive is refused at its first such point, before any is computed.
+    with pytest.raises(rd.ConfigError, match="gait.cpg_amplitude"):
+        sweep.run_sweep(rd.load_config(overrides=['gait.generator="cpg"']), [(1.0, 0.0, 1.0), (1.0, 0.0, 0.9)], s,
+                        keys=("gait.k_amp", "gait.psi_deg", "gait.cpg_amplitude"), progress=False)
+
+
+def test_study_point_at_the_default_drive_is_the_fitted_gaits_and_says_what_it_did_not_run():
+    """At the default drive the CPG's locked cycle is the fitted gait: robodolphin simulate's numbers are the
+    fourier generator's bit for bit; from gait.cpg_start = "rest" it warns that its run from rest is not the CPG's."""
+    from robodolphin import study
+
+    a = study.study_point(rd.load_config(), 1.0, 0.0, periods=2, samples_per_period=20, cycle_samples=20)["summary"]
+    b = study.study_point(rd.load_config(overrides=['gait.generator="cpg"', "gait.cpg_coupling=50"]), 1.0, 0.0,
+                          periods=2, samples_per_period=20, cycle_samples=20)["summary"]
+    assert b["steady_speed"] == a["steady_speed"] and b["steady_speed"] > 0.5
+    assert b["warnings"][:-1] == a["warnings"] and "gait.cpg_start" in b["warnings"][-1]
+    c = study.study_point(rd.load_config(overrides=['gait.generator="cpg"', 'gait.cpg_start="locked"']), 1.0, 0.0,
+                          periods=2, samples_per_period=20, cycle_samples=20)["summary"]
+    assert c["warnings"] == a["warnings"]

@@ -298,6 +298,7 @@ def feasibility_map(cfg: dict, k_amp_values: Sequence[float], psi_deg_values: Se
         raise _config.ConfigError('the feasibility map needs actuator.model other than "ideal"')
     if not (math.isfinite(max_error_deg) and max_error_deg > 0):
         raise _config.ConfigError(f"max_error_deg must be finite and > 0, got {max_error_deg!r}")
+    _config.require_fitted_cycle(cfg, "feasibility")
     ks = np.asarray(k_amp_values, dtype=float)
     ps = np.asarray(psi_deg_values, dtype=float)
     for k in ks:

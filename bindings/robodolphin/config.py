@@ -421,6 +421,26 @@ def generated_gait(cfg: dict, core: "_core.FourierGait") -> "_core.FourierGait":
     return cpg.gait()
 
 
+# The drive keys that move the CPG's locked cycle off the fitted gait (docs/model.md §18); the others
+# (coupling, rates, start) shape only the way to it.
+_CPG_CYCLE_KEYS = (("cpg_frequency_ratio", 1.0), ("cpg_amplitude", 1.0), ("cpg_offset_deg", 0.0))
+
+
+def require_fitted_cycle(cfg: dict, command: str) -> None:
+    """ConfigError when ``gait.generator = "cpg"`` drives a cycle other than the fitted gait and ``command``
+    computes on the fitted gait (its steady cycle): refused, never silently substituted. At the default
+    drive the CPG's locked cycle is the fitted gait (docs/model.md §18) and nothing is refused."""
+    g = cfg["gait"]
+    if g.get("generator", "fourier") != "cpg":
+        return
+    moved = [f"gait.{k} = {g[k]!r}" for k, default in _CPG_CYCLE_KEYS
+             if any(float(v) != default for v in (g[k] if isinstance(g[k], (list, tuple)) else [g[k]]))]
+    if moved:
+        raise ConfigError(f'{command} runs the fitted gait, not the CPG: gait.generator = "cpg" with '
+                          f'{", ".join(moved)} is honoured only by rd.simulate and robodolphin control '
+                          '(set gait.generator = "fourier", or the default drive; docs/model.md §18)')
+
+
 def cpg(cfg: dict) -> "_core.Cpg":
     """The CPG of a configuration (docs/model.md §18): the commanded gait's shapes under the
     ``gait.cpg_*`` drive and constants, whatever ``gait.generator`` says. ``cpg.gait()`` is its

@@ -49,6 +49,7 @@ def optimize(
     """
     from scipy.optimize import minimize
 
+    _config.require_fitted_cycle(cfg, "optimize")
     robot = _config.robot(cfg)
     base = _config.core_gait(_config.base_gait(cfg))
     fluke = _config.fluke_modification(cfg)

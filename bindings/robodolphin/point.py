@@ -465,6 +465,7 @@ _CACHE = 4096
 def _built(cfg_json: str):
     cfg = json.loads(cfg_json)
     _config.validate(cfg)
+    _config.require_fitted_cycle(cfg, "every sweep point (sweep, optimize, pareto, ks-study, reconcile)")
     return _config.robot(cfg), _config.core_gait(_config.base_gait(cfg))
 
 

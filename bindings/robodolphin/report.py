@@ -114,6 +114,7 @@ class Context:
         kc1, pc, kcm, nks, kks, pks = GRIDS[self.size]
         self.grid = {"ks1_k": kc1, "psi": pc, "ksmax_k": kcm, "ks_count": nks, "ks_k": kks, "ks_psi": pks}
         self.settings = point.settings_from_config(self.cfg, "steady")  # both objectives: the report's maps
+        _config.require_fitted_cycle(self.cfg, "report")
         self.base_gait = _config.base_gait(self.cfg)
         self.b = study.fluke_b(self.cfg)  # the fluke joint's amplitude (or its pitch's, gait.fluke_reference)
         self.ks_max = 0.5 * math.pi / self.b

@@ -102,6 +102,7 @@ def study_point(cfg: dict, k_amp: float, psi_deg: float, periods: float | None =
     n = schema.KEYS["sim.periods"].check(sim["periods"] if periods is None else periods, name="periods")
     spp = schema.KEYS["sim.samples_per_period"].check(
         sim["samples_per_period"] if samples_per_period is None else samples_per_period, name="samples_per_period")
+    _config.require_fitted_cycle(cfg, "the study point (simulate, links-study, animate --steady: its steady cycle)")
     robot = _config.robot(cfg)
     g = _config.gait(cfg, k_amp, psi_deg)
     res = simulate(cfg, robot=robot, gait=g, periods=n, samples_per_period=spp)
@@ -127,7 +128,7 @@ def study_point(cfg: dict, k_amp: float, psi_deg: float, periods: float | None =
         "stall_switches": res.summary["stall_switches"],
     }
     # The row's columns, its warnings (the last column of a sweep row; here a list), then the run's figures.
-    summary = {**row, "warnings": _warnings(cfg, n, {**row, **rest}, g, res), **rest}
+    summary = {**row, "warnings": _warnings(cfg, n, {**row, **rest}, g, res) + _cpg_start_warning(cfg), **rest}
     if rec.steady is not None and rec.steady.message:
         # Why there is no cycle: a failure's reason, or the evidence of a motion that never settles (§8.2).
         summary["steady_message"] = rec.steady.message
@@ -145,6 +146,18 @@ def _warnings(cfg: dict, periods: float, summary: dict, g, res) -> list[str]:
     """A study point's warnings (``robodolphin.evidence``), with its commanded gait's joint amplitudes."""
     return evidence.point_warnings(summary, evidence.limits(cfg, periods),
                                    joint_amplitude_deg=[math.degrees(float(a)) for a in g.amplitudes()])
+
+
+def _cpg_start_warning(cfg: dict) -> list[str]:
+    """The one thing a study point does not honour at the CPG's default drive: its start. The steady cycle is the
+    CPG's locked cycle (the fitted gait, require_fitted_cycle), and so is the run from rest with gait.cpg_start =
+    "locked"; from "rest" the CPG ramps up, which the point's run (the fitted gait imposed from rest) is not."""
+    g = cfg["gait"]
+    if g["generator"] != "cpg" or g["cpg_start"] != "rest":
+        return []
+    return ['gait.generator = "cpg", gait.cpg_start = "rest": the run from rest here (its from-rest columns and '
+            'figures) is the fitted gait imposed from rest, not the CPG\'s start; the steady cycle is the CPG\'s '
+            'locked cycle. rd.simulate runs the CPG\'s start (docs/model.md §18)']
 
 
 def _fluke_amplitude_deg(cg, grid: int = 2000) -> float:

@@ -116,6 +116,7 @@ def merit_lines(s: dict) -> list[str]:
 
 def cmd_gait(args, argv) -> int:
     cfg = load(args)
+    _config.require_fitted_cycle(cfg, "gait (the fitted gait's table and figure)")
     k, p = k_psi(args, cfg)
     cfg["gait"]["k_amp"], cfg["gait"]["psi_deg"] = k, p
     out = out_dir(args)
