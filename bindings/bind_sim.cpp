@@ -276,11 +276,19 @@ void bind_results(py::module_& m) {
       .member("torque_amplitude", &SpatialSteadyResult::torque_amplitude)
       .member("mean_power", &SpatialSteadyResult::mean_power)
       .member("peak_alpha", &SpatialSteadyResult::peak_alpha)
+      .member("mean_positive_power", &SpatialSteadyResult::mean_positive_power)
+      .member("mean_absolute_power", &SpatialSteadyResult::mean_absolute_power)
+      .member("tip_excursion", &SpatialSteadyResult::tip_excursion)
+      .member("fluke_force", &SpatialSteadyResult::fluke_force)
+      .member("fluke_thrust", &SpatialSteadyResult::fluke_thrust)
+      .member("strouhal", &SpatialSteadyResult::strouhal)
+      .member("froude_efficiency", &SpatialSteadyResult::froude_efficiency)
       .member("residual", &SpatialSteadyResult::residual)
       .member("jacobian", &SpatialSteadyResult::jacobian)
       .member("iterations", &SpatialSteadyResult::iterations)
       .member("periods_integrated", &SpatialSteadyResult::periods_integrated)
       .member("rhs_evals", &SpatialSteadyResult::rhs_evals)
+      .member("merit_rhs_evals", &SpatialSteadyResult::merit_rhs_evals)
       .finish(true);
 
   py::class_<SweepRecord> record(m, "SweepRecord");

@@ -231,7 +231,8 @@ def _steady(read: Callable) -> Callable:
 
 
 def _merit(name: str) -> Callable:
-    """A figure of merit of the steady cycle (NaN where the chain's steady result has none yet: spatial)."""
+    """A figure of merit of the steady cycle (NaN where the chain's steady result has none: a spatial
+    chain's Floquet and section columns)."""
     return _steady(lambda st: getattr(st, name, math.nan))
 
 
@@ -244,20 +245,23 @@ def _multiplier(k: int, part: str) -> Callable:
     return _steady(read)
 
 
-# The steady cycle's figures of merit (docs/model.md §8), its Floquet multipliers (§8.1) and, for a solve
+# The steady cycle's figures of merit (docs/model.md §8; a spatial chain's in §15.9), its Floquet multipliers (§8.1) and, for a solve
 # that did not converge, the evidence of its Poincare section (§8.2).
 _MERIT = (
     Column("mean_positive_power_w", "W", "the cycle mean of the joint power's positive part, joint by joint "
            "(docs/model.md §8)", _merit("mean_positive_power")),
     Column("mean_absolute_power_w", "W", "the cycle mean of the joint power's absolute value, joint by joint",
            _merit("mean_absolute_power")),
-    Column("tip_excursion_m", "m", "the peak-to-peak lateral (y) excursion of the trailing tip J_N on the cycle",
+    Column("tip_excursion_m", "m", "the peak-to-peak lateral (y) excursion of the trailing tip J_N on the cycle "
+           "(spatial: across the mean velocity, docs/model.md §15.9)",
            _merit("tip_excursion")),
-    Column("fluke_thrust_n", "N", "the cycle mean of the x component of the fluke's hydrodynamic force",
+    Column("fluke_thrust_n", "N", "the cycle mean of the x component of the fluke's hydrodynamic force "
+           "(spatial: along the mean velocity)",
            _merit("fluke_thrust")),
-    Column("strouhal", "1", "the Strouhal number: tip_excursion_m f / |steady_speed|",
+    Column("strouhal", "1", "the Strouhal number: tip_excursion_m f / |steady_speed| (spatial: the path speed)",
            _merit("strouhal")),
-    Column("froude_efficiency", "1", "fluke_thrust_n steady_speed / mean_power_w (NaN unless the power is > 0)",
+    Column("froude_efficiency", "1", "fluke_thrust_n steady_speed / mean_power_w (NaN unless the power is > 0; spatial: "
+           "the path speed)",
            _merit("froude_efficiency")),
     Column("floquet_max_modulus", "1", "the largest |Floquet multiplier| of the cycle (docs/model.md §8.1; "
            "with --floquet)", _merit("floquet_max_modulus")),

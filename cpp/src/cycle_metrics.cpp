@@ -29,7 +29,9 @@ void dense_cycle_figures(const std::vector<CycleSpan>& segs, int joints, double 
   std::vector<double> vals(segs.size() * 3 * nv);
   std::vector<double> best(nq, -std::numeric_limits<double>::infinity()), worst(nq, std::numeric_limits<double>::infinity());
   out.energy = out.positive_energy = out.absolute_energy = out.impulse_x = out.span = 0.0;
-  double* integral[kCycleIntegrals] = {&out.energy, &out.positive_energy, &out.absolute_energy, &out.impulse_x};
+  out.impulse_y = out.impulse_z = 0.0;
+  double* integral[kCycleIntegrals] = {&out.energy,    &out.positive_energy, &out.absolute_energy,
+                                       &out.impulse_x, &out.impulse_y,       &out.impulse_z};
   for (std::size_t i = 0; i < segs.size(); ++i) {
     const CycleSpan& sg = segs[i];
     double* v = &vals[i * 3 * nv];

@@ -10,6 +10,7 @@
 
 #include "robodolphin/dynamics.hpp"
 #include "robodolphin/simulate.hpp"
+#include "robodolphin/spatial_dynamics.hpp"
 
 namespace robodolphin {
 
@@ -19,8 +20,10 @@ struct CycleFigures {
   double peak_alpha = 0.0;     // max |alpha|
   double tip_lo = 0.0, tip_hi = 0.0;  // least and greatest y of the trailing tip J_N
   // Integrals over the period: the joint power, its positive and absolute parts joint by
-  // joint, and the switched load's x force (the fluke's thrust).
+  // joint, and the switched load's force in N: x (the planar fluke's thrust), y and z (the
+  // spatial chain's, whose thrust is along the cycle's mean velocity, known only after it).
   double energy = 0.0, positive_energy = 0.0, absolute_energy = 0.0, impulse_x = 0.0, span = 0.0;
+  double impulse_y = 0.0, impulse_z = 0.0;
   std::vector<double> amplitude() const {
     std::vector<double> a(lo.size());
     for (std::size_t k = 0; k < a.size(); ++k) a[k] = hi[k] >= lo[k] ? 0.5 * (hi[k] - lo[k]) : 0.0;
@@ -38,9 +41,10 @@ struct CycleSpan {
 
 // The values the figures take at one instant: first those whose extrema are wanted, tau_k,
 // -tau_k (k < joints), |alpha|, y_tip, -y_tip (cycle_extrema(joints) of them), then those
-// integrated: the joint power, its positive and absolute parts, the switched load's x force
-// (kCycleIntegrals of them).
-constexpr int kCycleIntegrals = 4;
+// integrated: the joint power, its positive and absolute parts, the switched load's x, y and z
+// force in N (kCycleIntegrals of them).  Each integral and extremum is summed or refined on its
+// own, so adding one leaves the others' values bit for bit.
+constexpr int kCycleIntegrals = 6;
 inline int cycle_extrema(int joints) { return 2 * joints + 3; }
 
 // The figures of merit's values (docs/model.md §8) of the planar chain: the trailing tip's y
@@ -51,12 +55,18 @@ inline void merit_values(const Dynamics& d, double* extrema, double* integrands)
   extrema[1] = -tip;
   d.joint_power_parts(integrands[0], integrands[1]);
   integrands[2] = d.switched_force().x;
+  integrands[3] = integrands[4] = 0.0;  // in the plane: no y thrust is reported, no z
 }
-// Another chain (the spatial one) has none yet: zeros, which summarize reports as NaN.
-template <class Dyn>
-void merit_values(const Dyn&, double* extrema, double* integrands) {
+// The spatial chain's: the joint power's parts and the fluke's force in N.  Its tip excursion is
+// measured across the cycle's mean velocity, known only after the period: the steady solve takes
+// it from a recorded period (spatial_steady.cpp), so no extremum here (zeros).
+inline void merit_values(const SpatialDynamics& d, double* extrema, double* integrands) {
   extrema[0] = extrema[1] = 0.0;
-  integrands[0] = integrands[1] = integrands[2] = 0.0;
+  d.joint_power_parts(integrands[0], integrands[1]);
+  const Vec3 f = d.switched_force_n();
+  integrands[2] = f.x;
+  integrands[3] = f.y;
+  integrands[4] = f.z;
 }
 
 // For the planar and the spatial dynamics alike.

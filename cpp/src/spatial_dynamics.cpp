@@ -1,5 +1,6 @@
 #include "robodolphin/spatial_dynamics.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -283,6 +284,17 @@ double SpatialDynamics::joint_power() const {
   for (int k = 0; k < n_ - 1; ++k) pw += tau_[k] * u_[6 + k];
   return pw;
 }
+
+void SpatialDynamics::joint_power_parts(double& positive, double& absolute) const {
+  positive = absolute = 0.0;
+  for (int k = 0; k < n_ - 1; ++k) {
+    const double p = tau_[k] * u_[6 + k];
+    positive += std::max(p, 0.0);
+    absolute += std::fabs(p);
+  }
+}
+
+Vec3 SpatialDynamics::switched_force_n() const { return rotate(RN_.data() + 9 * switched_link_, sw_.force); }
 
 double SpatialDynamics::load_power() const {
   double pw = 0.0;

@@ -128,6 +128,14 @@ SimResult simulate(const SpatialRobot& robot, const FourierGait& gait, const Sim
   info.run_spatial(run);
   summarize(res, opt, boundary_x, robot.links(), dense);
   summarize_spatial(res, y0, boundary_y);
+  if (dense && res.duration >= res.period * (1 - 1e-9) && dense->span > 0) {
+    // The last period's joint power parts and fluke force (docs/model.md §15.9); the tip excursion
+    // and the thrust need the mean velocity's direction: the steady solve's.
+    res.mean_positive_power = dense->positive_energy / dense->span;
+    res.mean_absolute_power = dense->absolute_energy / dense->span;
+    res.fluke_force_mean = {dense->impulse_x / dense->span, dense->impulse_y / dense->span,
+                            dense->impulse_z / dense->span};
+  }
   res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;
 }

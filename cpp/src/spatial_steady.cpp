@@ -1,5 +1,6 @@
 #include "robodolphin/spatial_steady.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -7,6 +8,7 @@
 #include "robodolphin/integrator.hpp"
 #include "robodolphin/simulate.hpp"
 #include "robodolphin/spatial_dynamics.hpp"
+#include "robodolphin/spatial_model.hpp"
 #include "robodolphin/spatial_pose.hpp"
 #include "shooting.hpp"
 
@@ -64,6 +66,83 @@ struct QuotientMap {
   }
   Z operator()(const Z& z) { return quotient_of(run(z, false, 1, false).y_end.data()); }
 };
+
+// Samples of the tip's path on the cycle when the figures come from dense output: the diameter
+// of K samples of a smooth closed path is short of the path's by at most about r (pi / K)^2 / 2
+// (r its half-width: the sampled sinusoid's error at its extrema), 5e-6 relative at K = 1000.
+constexpr int kTipSamples = 1000;
+
+int tip_point(const SpatialRobot& robot) {
+  const SpatialModel& m = robot.model();
+  const std::string tip = "J" + std::to_string(robot.links());
+  for (int i = 0; i < m.points; ++i)
+    if (tip == m.point_names[i]) return i;
+  throw std::invalid_argument("the spatial model names no trailing tip " + tip);
+}
+
+// The figures of merit of the converged cycle (docs/model.md §15.9).  c: its period as run for the
+// figures (dense output or recorded samples); path: a recorded period of it (c itself without dense
+// output).
+void figures_of_merit(const SpatialRobot& robot, const SimResult& c, const SimResult& path, bool dense,
+                      SpatialSteadyResult& out) {
+  const Vec3 d{out.displacement[0], out.displacement[1], out.displacement[2]};
+  const double len = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
+  const double T = c.duration, U = out.path_speed;
+  const int nj = robot.links() - 1;
+  if (dense) {
+    out.mean_positive_power = c.mean_positive_power;
+    out.mean_absolute_power = c.mean_absolute_power;
+    out.fluke_force = c.fluke_force_mean;
+  } else if (c.samples >= 2) {
+    // The trapezoid rule on the samples (the fluke's force is not recorded apart from the other
+    // loads on its link: no thrust).
+    const int nu = robot.links() + 5;
+    auto parts = [&](int s, double& pos, double& abs) {
+      pos = abs = 0.0;
+      for (int k = 0; k < nj; ++k) {
+        const double p = c.tau[s * nj + k] * c.u[s * nu + 6 + k];
+        pos += std::max(p, 0.0);
+        abs += std::fabs(p);
+      }
+    };
+    double pe = 0.0, ae = 0.0;
+    for (int s = 1; s < c.samples; ++s) {
+      double p0, a0, p1, a1;
+      parts(s - 1, p0, a0);
+      parts(s, p1, a1);
+      const double dt = c.t[s] - c.t[s - 1];
+      pe += 0.5 * dt * (p0 + p1);
+      ae += 0.5 * dt * (a0 + a1);
+    }
+    const double span = c.t[c.samples - 1] - c.t[0];
+    if (span > 0) {
+      out.mean_positive_power = pe / span;
+      out.mean_absolute_power = ae / span;
+    }
+  }
+  if (!(len > 0)) return;
+  const Vec3 e{d.x / len, d.y / len, d.z / len};
+  if (out.fluke_force.size() == 3)
+    out.fluke_thrust = out.fluke_force[0] * e.x + out.fluke_force[1] * e.y + out.fluke_force[2] * e.z;
+  // The tip's path projected on the plane normal to e, and its diameter (the largest peak-to-peak
+  // excursion over the directions in that plane).
+  const int tip = tip_point(robot), np = path.points;
+  std::vector<Vec3> p(path.samples);
+  for (int s = 0; s < path.samples; ++s) {
+    const double* r = path.positions.data() + (static_cast<std::size_t>(s) * np + tip) * 3;
+    const double along = r[0] * e.x + r[1] * e.y + r[2] * e.z;
+    p[s] = {r[0] - along * e.x, r[1] - along * e.y, r[2] - along * e.z};
+  }
+  double diameter2 = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      const double dx = p[i].x - p[j].x, dy = p[i].y - p[j].y, dz = p[i].z - p[j].z;
+      diameter2 = std::max(diameter2, dx * dx + dy * dy + dz * dz);
+    }
+  if (path.samples >= 2) out.tip_excursion = std::sqrt(diameter2);
+  if (U > 0) out.strouhal = out.tip_excursion / (T * U);
+  if (out.mean_power > 0) out.froude_efficiency = out.fluke_thrust * U / out.mean_power;
+}
 
 }  // namespace
 
@@ -136,6 +215,19 @@ SpatialSteadyResult steady_state(const SpatialRobot& robot, const FourierGait& g
       out.torque_amplitude = c.torque_amplitude;
       out.mean_power = c.mean_power;
       out.peak_alpha = c.peak_alpha;
+      // The tip's path: a recorded period apart from the figures' run, which stays as it was.
+      // Its cost is kept apart from the solve's (merit_rhs_evals).
+      if (dense) {
+        const long evals = map.rhs_evals;
+        const double periods = map.periods;
+        const SimResult path = map.run(o.z, true, std::max(kTipSamples, so.samples_per_period), false);
+        out.merit_rhs_evals = map.rhs_evals - evals;
+        map.rhs_evals = evals;
+        map.periods = periods;
+        figures_of_merit(robot, c, path, true, out);
+      } else {
+        figures_of_merit(robot, c, c, false, out);
+      }
     } else {
       out.status = SteadyStatus::Failed;
       char buf[200];

@@ -129,6 +129,10 @@ struct SimResult {
   double head_roll = std::numeric_limits<double>::quiet_NaN();       // the head's roll at the end, rad
   std::vector<double> period_heading_change;     // per whole period, rad
   std::vector<double> period_depth_change;       // per whole period, m (+: deeper, -y)
+  // The fluke force's mean over the last period, in N (3 entries), N, from the dense output (empty
+  // without it); with mean_positive_power and mean_absolute_power filled from it.  The spatial steady
+  // solve's thrust is its component along the cycle's mean velocity (docs/model.md §15.9).
+  std::vector<double> fluke_force_mean;
 };
 
 // The checks of the options alone (no robot or gait needed): throws std::invalid_argument

@@ -84,6 +84,10 @@ class SpatialDynamics {
   void point_acceleration(int link, double s, Vec3& acceleration, Vec3& component_rate) const;
   double kinetic_energy() const;   // 1/2 u^T M u (with added mass: the fluid's included)
   double joint_power() const;      // sum tau_k theta_(k+1)'
+  // The joint power's positive and absolute parts joint by joint: sum max(p_k, 0), sum |p_k|.
+  void joint_power_parts(double& positive, double& absolute) const;
+  // The switched load's (the fluke's) force of the last evaluation, in N.
+  Vec3 switched_force_n() const;
   double load_power() const;       // sum F_i . v_Hi + T_i . w_i
   double drag_power() const { return dissipated_; }
   void set_power_tracking(bool on) { track_power_ = on; }

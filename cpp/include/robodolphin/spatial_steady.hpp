@@ -35,11 +35,26 @@ struct SpatialSteadyResult {
   std::vector<double> torque_amplitude;  // half peak-to-peak on the cycle, N m
   double mean_power = std::numeric_limits<double>::quiet_NaN();   // W
   double peak_alpha = std::numeric_limits<double>::quiet_NaN();   // the fluke's max |alpha|, rad
+  // Figures of merit on the cycle (docs/model.md §15.9; the planar ones of §8 in 3D), NaN unless
+  // converged: the joint power's positive and absolute parts' means, summed joint by joint (W); the
+  // trailing tip J_N's excursion across the mean velocity e = displacement / |displacement|: the
+  // diameter of its path over the period projected on the plane normal to e (m, from recorded
+  // samples); the fluke force's mean in N (3, N) and its component along e (N; NaN without dense
+  // output); the Strouhal number tip_excursion / (T path_speed) and the Froude efficiency
+  // fluke_thrust path_speed / mean_power (NaN unless mean_power > 0).
+  double mean_positive_power = std::numeric_limits<double>::quiet_NaN();
+  double mean_absolute_power = std::numeric_limits<double>::quiet_NaN();
+  double tip_excursion = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> fluke_force;
+  double fluke_thrust = std::numeric_limits<double>::quiet_NaN();
+  double strouhal = std::numeric_limits<double>::quiet_NaN();
+  double froude_efficiency = std::numeric_limits<double>::quiet_NaN();
   double residual = 0.0;                 // max norm of P(z) - z (angles wrapped)
   std::vector<double> jacobian;          // the last 8 x 8 Jacobian of P(z) - z, row-major (warm starts)
   int iterations = 0;
   double periods_integrated = 0.0;
   long rhs_evals = 0;
+  long merit_rhs_evals = 0;  // the recorded period of the tip's path (dense output only), apart from rhs_evals
 };
 
 // The quotient coordinates of a 13-entry prescribed state (r and the heading dropped), and the
