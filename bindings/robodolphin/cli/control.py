@@ -74,5 +74,5 @@ def add_parsers(sub) -> None:
     p.add_argument("--ki", type=float, default=None, help="integral gain (per second)")
     p.add_argument("--u-min", type=float, default=None, help="the output's lower limit (Hz, 1 or deg)")
     p.add_argument("--u-max", type=float, default=None, help="the output's upper limit")
-    p.add_argument("--band", type=float, default=5.0, help="settling band, %% of the step, in (0, 50]")
+    p.add_argument("--band", type=float, default=5.0, help="settling band in percent of the step, in (0, 50]")
     p.set_defaults(func=cmd_control)
