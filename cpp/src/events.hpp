@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "numerics.hpp"
 #include "robodolphin/simulate.hpp"
 #include "system.hpp"
 
@@ -64,6 +65,73 @@ inline void record_event(Sys& sys, hydro::Regime next, double t, SimResult& res)
     res.switch_regimes.push_back(next == hydro::Regime::Lift ? 0 : next == hydro::Regime::Blend ? 2 : 1);
   }
   sys.regime = next;
+}
+
+// The first switch inside an accepted step [t, t1] of a one-step method: every switching function
+// whose sign differs at the step's ends (g, g1) is located by Brent on the method's dense output.
+// A switching function can also dip through zero and back within one step (the solution grazes the
+// stall angle): the cubic Hermite model of g from its values and rates at both ends (gd, gd1) flags
+// such a step, and g on the dense output at the model's extremum confirms it (then its first
+// crossing is located as usual).  Not while sliding (the exit functions are rates).  dir[k] is the
+// side a function located at the first crossing leaves to.  The one place the simulation driver
+// (onestep.hpp) and the control-step API (stepper.cpp) find a switch.
+struct StepSwitch {
+  double t_stop = 0.0;  // the first crossing, or t1 when none
+  bool event = false;
+  int dir[System::kMaxRoots] = {0, 0, 0, 0};
+  long grazes = 0;  // switches found by the graze check
+};
+
+template <class Sys, class Method, class F, class State>
+StepSwitch first_switch(Sys& sys, Method& method, F& f, State& yi, double t, double t1, const double* g,
+                        const double* g1, const double* gd, const double* gd1) {
+  StepSwitch out;
+  out.t_stop = t1;
+  double at[System::kMaxRoots];
+  const double tol = 100 * std::numeric_limits<double>::epsilon() * (std::fabs(t1) + (t1 - t));
+  // The zero of switching function k in [a, b] (ga, gb of opposite signs), on the dense output.
+  auto locate = [&](int k, double a, double b, double ga, double gb) {
+    const auto& dense = method.prepare(f);
+    auto phi = [&](double s) {
+      dense.calc(s, yi);
+      double gg[System::kMaxRoots];
+      sys.roots_at(s, yi.data(), gg);
+      return gg[k];
+    };
+    return bracket_root(phi, a, b, ga, gb, tol);
+  };
+  for (int k = 0; k < sys.roots; ++k) {
+    at[k] = std::numeric_limits<double>::infinity();
+    if (!crosses(g[k], g1[k])) continue;
+    at[k] = locate(k, t, t1, g[k], g1[k]);
+    if (at[k] < out.t_stop) out.t_stop = at[k];
+    out.event = true;
+  }
+  double gx[System::kMaxRoots] = {0, 0, 0, 0};
+  if (sys.regime != hydro::Regime::Blend)
+    for (int k = 0; k < sys.roots; ++k) {
+      if (crosses(g[k], g1[k]) || g[k] == 0.0) continue;
+      const double hs = t1 - t, a0 = g[k], a1 = gd[k] * hs, b0 = g1[k], b1 = gd1[k] * hs;
+      const double sx = graze_point(a0, a1, b0, b1);
+      if (!(sx > 0.0 && sx < 1.0)) continue;
+      const double ts = t + sx * hs;
+      method.prepare(f).calc(ts, yi);
+      double gg[System::kMaxRoots];
+      sys.roots_at(ts, yi.data(), gg);
+      if (!crosses(a0, gg[k])) continue;
+      at[k] = locate(k, t, ts, a0, gg[k]);
+      gx[k] = gg[k];
+      if (at[k] < out.t_stop) out.t_stop = at[k];
+      out.event = true;
+      ++out.grazes;
+    }
+  if (out.event)
+    for (int k = 0; k < sys.roots; ++k) {
+      if (!(at[k] <= out.t_stop + tol)) continue;
+      const double after = gx[k] != 0.0 ? gx[k] : g1[k];
+      out.dir[k] = after > g[k] ? 1 : -1;
+    }
+  return out;
 }
 
 }  // namespace robodolphin

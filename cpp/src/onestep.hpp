@@ -127,55 +127,11 @@ void run_onestep(RunOf<Dyn>& run) {
     bool event = false;
     int dir[System::kMaxRoots] = {0, 0, 0, 0};
     if (opt.locate_stall) {
-      double at[System::kMaxRoots];
-      const double tol = 100 * std::numeric_limits<double>::epsilon() * (std::fabs(t_new) + (t_new - t));
-      // The zero of switching function k in [a, b] (ga, gb of opposite signs), on the dense output.
-      auto locate = [&](int k, double a, double b, double ga, double gb) {
-        const Dense& dense = method.prepare(f);
-        auto phi = [&](double s) {
-          dense.calc(s, yi);
-          double gg[System::kMaxRoots];
-          sys.roots_at(s, yi.data(), gg);
-          return gg[k];
-        };
-        return bracket_root(phi, a, b, ga, gb, tol);
-      };
-      for (int k = 0; k < sys.roots; ++k) {
-        at[k] = std::numeric_limits<double>::infinity();
-        if (!crosses(g[k], gn[k])) continue;
-        at[k] = locate(k, t, t_new, g[k], gn[k]);
-        if (at[k] < t_stop) t_stop = at[k];
-        event = true;
-      }
-      // A switching function can dip through zero and back within one step (the
-      // solution grazes the stall angle): the cubic Hermite model of g from its
-      // values and rates at both ends flags such a step, and g on the dense
-      // output at the model's extremum confirms it (then the first crossing is
-      // located as usual).  Not while sliding (the exit functions are rates).
-      double gx[System::kMaxRoots] = {0, 0, 0, 0};
-      if (sys.regime != hydro::Regime::Blend)
-        for (int k = 0; k < sys.roots; ++k) {
-          if (crosses(g[k], gn[k]) || g[k] == 0.0) continue;
-          const double hs = t_new - t, a0 = g[k], a1 = gd[k] * hs, b0 = gn[k], b1 = gdn[k] * hs;
-          const double sx = graze_point(a0, a1, b0, b1);
-          if (!(sx > 0.0 && sx < 1.0)) continue;
-          const double ts = t + sx * hs;
-          method.prepare(f).calc(ts, yi);
-          double gg[System::kMaxRoots];
-          sys.roots_at(ts, yi.data(), gg);
-          if (!crosses(a0, gg[k])) continue;
-          at[k] = locate(k, t, ts, a0, gg[k]);
-          gx[k] = gg[k];
-          if (at[k] < t_stop) t_stop = at[k];
-          event = true;
-          ++res.grazes_found;
-        }
-      if (event)
-        for (int k = 0; k < sys.roots; ++k) {
-          if (!(at[k] <= t_stop + tol)) continue;
-          const double after = gx[k] != 0.0 ? gx[k] : gn[k];
-          dir[k] = after > g[k] ? 1 : -1;
-        }
+      const StepSwitch sw = first_switch(sys, method, f, yi, t, t_new, g, gn, gd, gdn);
+      t_stop = sw.t_stop;
+      event = sw.event;
+      std::copy(sw.dir, sw.dir + System::kMaxRoots, dir);
+      res.grazes_found += sw.grazes;
     }
     // Outputs in (t, t_stop] from the interpolant (the step's end exactly).
     while (next < stops.size() && stops[next].t <= t_stop) {

@@ -247,58 +247,16 @@ bool TorqueStepper::Impl::dopri5(Method& method, StepInfo& info, std::string& wh
     sys.cached_roots(gn);
     sys.cached_rates(gdn);
     method.accepted(t, t_new, used, y, dy, yn, dyn);
-    double t_stop = t_new;
-    bool event = false;
-    int dir[System::kMaxRoots] = {0, 0, 0, 0};
-    double at[System::kMaxRoots];
-    const double tol = 100 * std::numeric_limits<double>::epsilon() * (std::fabs(t_new) + (t_new - t));
-    auto locate = [&](int k, double a, double b, double ga, double gb) {
-      const auto& dense = method.prepare(f);
-      auto phi = [&](double sx) {
-        dense.calc(sx, yi);
-        double gg[System::kMaxRoots];
-        sys.roots_at(sx, yi.data(), gg);
-        return gg[k];
-      };
-      return bracket_root(phi, a, b, ga, gb, tol);
-    };
-    for (int k = 0; k < sys.roots; ++k) {
-      at[k] = std::numeric_limits<double>::infinity();
-      if (!crosses(g[k], gn[k])) continue;
-      at[k] = locate(k, t, t_new, g[k], gn[k]);
-      if (at[k] < t_stop) t_stop = at[k];
-      event = true;
-    }
-    // The graze check of onestep.hpp: a crossing pair inside the step.
-    double gx[System::kMaxRoots] = {0, 0, 0, 0};
-    if (sys.regime != R::Blend)
-      for (int k = 0; k < sys.roots; ++k) {
-        if (crosses(g[k], gn[k]) || g[k] == 0.0) continue;
-        const double hs = t_new - t, a0 = g[k], a1 = gd[k] * hs, b0 = gn[k], b1 = gdn[k] * hs;
-        const double sx = graze_point(a0, a1, b0, b1);
-        if (!(sx > 0.0 && sx < 1.0)) continue;
-        const double ts = t + sx * hs;
-        method.prepare(f).calc(ts, yi);
-        double gg[System::kMaxRoots];
-        sys.roots_at(ts, yi.data(), gg);
-        if (!crosses(a0, gg[k])) continue;
-        at[k] = locate(k, t, ts, a0, gg[k]);
-        gx[k] = gg[k];
-        if (at[k] < t_stop) t_stop = at[k];
-        event = true;
-      }
+    const StepSwitch sw = first_switch(sys, method, f, yi, t, t_new, g, gn, gd, gdn);
+    const double t_stop = sw.t_stop;
+    const bool event = sw.event;
     if (event) {
-      for (int k = 0; k < sys.roots; ++k) {
-        if (!(at[k] <= t_stop + tol)) continue;
-        const double after = gx[k] != 0.0 ? gx[k] : gn[k];
-        dir[k] = after > g[k] ? 1 : -1;
-      }
       method.prepare(f).calc(t_stop, yi);
       if (++events > kMaxEventsPerStop)
         return fail("more than " + std::to_string(kMaxEventsPerStop) +
                         " stall events in one control step: the fluke force chatters",
                     t_stop);
-      sys.regime = sys.after_root(t_stop, yi.data(), dir);
+      sys.regime = sys.after_root(t_stop, yi.data(), sw.dir);
       y = yi;
       t = t_stop;
       finite = true;
