@@ -136,13 +136,9 @@ def step_response(cfg: dict | None = None, loop: str = "speed-frequency", *, bef
 def step_figure(resp: StepResponse, ax=None):
     """The step response: measured and setpoint over time, and the controller's output below.
     Returns the Figure (draws into ``ax``, a pair of axes, when given)."""
-    from .figures import new_figure
+    from .figures._common import _axes_grid
 
-    if ax is None:
-        fig = new_figure(7, 5)
-        ax = fig.subplots(2, 1, sharex=True)
-    else:
-        fig = ax[0].figure
+    fig, ax = _axes_grid(ax, 2, 1, 7, 5, sharex=True)
     s, u = resp.series, resp.units
     ax[0].plot(s["t"], s["measured"], label="measured (cycle-averaged)")
     ax[0].step(s["t"], s["setpoint"], where="post", color="k", lw=0.8, ls="--", label="setpoint")

@@ -26,7 +26,8 @@ from .maneuver import maneuver as run_maneuver
 from . import robots
 from .turn import turn as steady_turn
 from . import config as _config
-from .style import new_figure, styled
+from .figures._common import _axes_grid
+from .style import styled
 from .writers import fixed
 
 AXES = ("pitch", "pitch", "yaw", "pitch")
@@ -133,12 +134,7 @@ def turn_against_bias(rows, body_length: float, title: str = "", *, ax=None):
     Returns:
         The matplotlib Figure.
     """
-    if ax is None:
-        fig = new_figure(6.4, 4.8)
-        a1, a2 = fig.subplots(2, 1, sharex=True)
-    else:
-        a1, a2 = ax
-        fig = a1.figure
+    fig, (a1, a2) = _axes_grid(ax, 2, 1, 6.4, 4.8, sharex=True)
     b = np.array([r["bias_deg"] for r in rows])
     radius = np.array([r["turn_radius_body_lengths"] for r in rows], dtype=float)
     rate = np.array([r["turn_rate_deg_s"] for r in rows], dtype=float)

@@ -30,6 +30,18 @@ def _axes(ax, w: float = 6.4, h: float = 3.8):
     return fig, fig.add_subplot(111)
 
 
+def _axes_grid(ax, rows: int, cols: int = 1, w: float = 6.4, h: float = 3.8, **subplots):
+    """(figure, axes list): the given axes and their figure, or a new figure with a rows x cols grid.
+
+    ``subplots`` goes to ``Figure.subplots`` (``sharex=True``, ...).
+    """
+    if ax is not None:
+        axes = list(ax)
+        return axes[0].figure, axes
+    fig = new_figure(w, h)
+    return fig, list(np.ravel(fig.subplots(rows, cols, **subplots)))
+
+
 def _edges(v: Sequence[float]) -> np.ndarray:
     """Cell edges for the grid values ``v``: each cell centred on its value, the edges halfway between
     neighbours, the outer edges half a step beyond the first and the last value (full-width edge cells)."""

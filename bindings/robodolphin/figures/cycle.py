@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from .. import style
-from ..style import new_figure, styled
-from ._common import U1, U2, legend_below
+from ..style import styled
+from ._common import U1, U2, _axes_grid, legend_below
 
 # How far beyond the cycle each plane reaches, as a fraction of the cycle's extent: the cycle fills
 # the plane, and the approach from rest enters from outside it.
@@ -38,12 +38,7 @@ def phase_portrait(cycle, approach=None, title: str = "", *, ax=None):
     Returns:
         The matplotlib Figure (the one of ``ax`` when given).
     """
-    if ax is None:
-        fig = new_figure(6.4, 3.4)
-        a1, a2 = fig.subplots(1, 2)
-    else:
-        a1, a2 = ax
-        fig = a1.figure
+    fig, (a1, a2) = _axes_grid(ax, 1, 2, 6.4, 3.4)
     q, u = np.asarray(cycle.q), np.asarray(cycle.u)
     pitch, rate = np.degrees(q[:, 2]), np.degrees(u[:, 2])
     color = style.joint_color(0)

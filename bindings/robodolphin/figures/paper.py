@@ -9,8 +9,8 @@ from typing import Sequence
 import numpy as np
 
 from .. import style
-from ..style import new_figure, styled
-from ._common import K_AMP, OBJECTIVE_LABEL, PSI, U1, U2, _axes, color_map, legend_below, mark
+from ..style import styled
+from ._common import K_AMP, OBJECTIVE_LABEL, PSI, U1, U2, _axes, _axes_grid, color_map, legend_below, mark
 
 
 
@@ -100,12 +100,7 @@ def speeds_over_time(res, title: str = "", *, ax=None, steady_speed: float | Non
     Returns:
         The matplotlib Figure (the one of ``ax`` when given).
     """
-    if ax is None:
-        fig = new_figure(6.4, 4.4)
-        ax1, ax2 = fig.subplots(2, 1, sharex=True)
-    else:
-        ax1, ax2 = ax
-        fig = ax1.figure
+    fig, (ax1, ax2) = _axes_grid(ax, 2, 1, 6.4, 4.4, sharex=True)
     ax1.plot(res.t, res.u[:, 0], lw=0.7, color=style.joint_color(0), label=r"$u_1(t)$")
     pm = np.asarray(res.summary["period_mean_speed"])
     T = res.summary["period"]

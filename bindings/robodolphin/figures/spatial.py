@@ -8,15 +8,12 @@ from typing import Sequence
 import numpy as np
 
 from .. import style
-from ..style import new_figure, styled
+from ..style import styled
+from ._common import _axes, _axes_grid
 
 
 def _views(axes, w: float = 6.4, h: float = 5.2):
-    if axes is not None:
-        top, side = axes
-        return top.figure, top, side
-    fig = new_figure(w, h)
-    top, side = fig.subplots(2, 1, sharex=True)
+    fig, (top, side) = _axes_grid(axes, 2, 1, w, h, sharex=True)
     return fig, top, side
 
 
@@ -117,12 +114,7 @@ def turn_lines(ds, title: str = "", *, ax=None):
     if len(ds.dims) != 1 or "turn_rate_deg_s" not in ds:
         raise ValueError("turn_lines draws a 1-D sweep of a spatial robot (its turn_* columns)")
     key = next(iter(ds.dims))
-    if ax is None:
-        fig = new_figure(6.4, 4.8)
-        a1, a2 = fig.subplots(2, 1, sharex=True)
-    else:
-        a1, a2 = ax
-        fig = a1.figure
+    fig, (a1, a2) = _axes_grid(ax, 2, 1, 6.4, 4.8, sharex=True)
     x = ds[key].values
     radius = ds["turn_radius_body_lengths"].values
     finite = np.isfinite(radius)
@@ -153,10 +145,7 @@ def maneuver_path(result, title: str = "", *, ax=None, t_max: float | None = Non
     """
     from matplotlib.collections import LineCollection
 
-    if ax is None:
-        fig = new_figure(6.4, 5.0)
-        ax = fig.subplots()
-    fig = ax.figure
+    fig, ax = _axes(ax, 6.4, 5.0)
     s, se = result["summary"], result["series"]
     keep = slice(None) if t_max is None else se["t_s"] <= t_max
     t, x, z = se["t_s"][keep], se["com_x_m"][keep], se["com_z_m"][keep]
@@ -193,12 +182,7 @@ def maneuver_lines(result, title: str = "", *, ax=None):
     Returns:
         The matplotlib Figure.
     """
-    if ax is None:
-        fig = new_figure(6.4, 6.4)
-        a1, a2, a3 = fig.subplots(3, 1, sharex=True)
-    else:
-        a1, a2, a3 = ax
-        fig = a1.figure
+    fig, (a1, a2, a3) = _axes_grid(ax, 3, 1, 6.4, 6.4, sharex=True)
     s, se = result["summary"], result["series"]
     t = se["t_s"]
     a1.plot(t, se["heading_change_deg"], lw=1.4, label="mean path")

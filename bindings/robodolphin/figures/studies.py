@@ -9,7 +9,7 @@ import numpy as np
 
 from .. import style
 from ..style import key_label, new_figure, styled
-from ._common import OBJECTIVE_LABEL, _axes, _edges, color_map, legend_below, mark
+from ._common import OBJECTIVE_LABEL, _axes, _axes_grid, _edges, color_map, legend_below, mark
 
 # Each objective's own output: the variable its figures draw.
 OBJECTIVE_VAR = {"steady": "steady_speed", "from-rest": "mean_speed_from_rest",
@@ -108,12 +108,7 @@ def grid_lines(ds, title: str = "", *, ax=None):
     key = next(iter(ds.dims))
     if len(ds.dims) != 1:
         raise ValueError(f"grid_lines needs a 1-D grid, got dimensions {tuple(ds.dims)}")
-    if ax is None:
-        fig = new_figure(6.4, 6.0)
-        axes = list(fig.subplots(3, 1, sharex=True))
-    else:
-        axes = list(ax)
-        fig = axes[0].figure
+    fig, axes = _axes_grid(ax, 3, 1, 6.4, 6.0, sharex=True)
     x = ds[key].values
     a1, a2, a3 = axes
     for var, fmt in (("steady_speed", "o-"), ("mean_speed_from_rest", "s--")):
