@@ -134,6 +134,9 @@ def test_a_spatial_sweep_maps_the_turn_against_the_bias_mirrored_and_the_same_on
     from robodolphin import figures, gridded
 
     ds = gridded.to_dataset(rows, keys, [[p[0] for p in pts]], 3)
+    xr = pytest.importorskip("xarray")  # sweep.nc's writer (h5netcdf alone) gives the same Dataset back
+    stored = gridded.read_netcdf(gridded.write_grid_netcdf(rows, keys, [[p[0] for p in pts]], 3, {}, tmp_path / "t.nc"))
+    xr.testing.assert_identical(stored, ds)
     assert ds["turn_rate_deg_s"].attrs["units"] == "deg/s" and ds["turn_radius_m"].attrs["units"] == "m"
     fig = figures.turn_lines(ds)
     np.testing.assert_array_equal(fig.axes[1].lines[0].get_ydata(), [r["turn_rate_deg_s"] for r in rows])

@@ -136,7 +136,8 @@ def test_standalone_command_keeps_dask_out_and_writes_the_same(tmp_path):
     imported = {line.rsplit("|", 1)[1].strip() for line in p.stderr.splitlines() if line.startswith("import time:")}
     # ("dask" itself is listed: the refused import; a loaded Dask would have loaded its submodules)
     assert not {m for m in imported if m.startswith(("dask.", "distributed"))}
-    assert "xarray" in imported  # the check above looked at a process that did write the NetCDF file
+    # sweep.nc is written through h5netcdf alone (gridded.write_grid_netcdf): no xarray, no pandas
+    assert "h5netcdf" in imported and not {m for m in imported if m.split(".")[0] in ("xarray", "pandas")}
     assert cli.main([*grid, "--out", str(tmp_path / "b")]) == 0
     a, b = gridded.read_netcdf(tmp_path / "a" / "sweep.nc"), gridded.read_netcdf(tmp_path / "b" / "sweep.nc")
     assert set(a.data_vars) == set(b.data_vars) and a.attrs["config"] == b.attrs["config"]
@@ -144,3 +145,33 @@ def test_standalone_command_keeps_dask_out_and_writes_the_same(tmp_path):
         if name != "wall_time_s":
             assert a[name].attrs == b[name].attrs, name
             np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
+
+
+def _fill_values(path) -> dict:
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        return {name: (f[name].dtype.str if f[name].dtype.kind != "O" else "text",
+                       repr(np.asarray(f[name].attrs.get("_FillValue", [])).tolist())) for name in f}
+
+
+def test_sweep_nc_written_without_xarray_reads_back_as_the_dataset(tmp_path):
+    """gridded.write_grid_netcdf (h5netcdf alone) writes what xarray's own to_netcdf of to_dataset
+    writes, as xarray reads it back (dimensions, coordinates, dtypes, attributes, text), with the same
+    stored dtypes and NaN fill values; a point not computed (its row None) is NaN and empty text in both."""
+    xr = pytest.importorskip("xarray")
+    from robodolphin import gridded, sweep as sw
+
+    cfg = rd.load_config(overrides=["sim.periods=4"])
+    settings = sw.settings_from_config(cfg, "steady", both=True)
+    rows = sw.run_sweep(cfg, [(1.0, 0.0), (1.0, 40.0), (0.5, 0.0), (0.5, 40.0)], settings, jobs=1, progress=False)
+    rows[1] = None
+    attrs = {"config": cfg, "settings": {"objective": "steady"}, "keys": ["gait.k_amp", "gait.psi_deg"], "n": 3}
+    grid = (rows, ["gait.k_amp", "gait.psi_deg"], [[1.0, 0.5], [0.0, 40.0]], 3, attrs)
+    mine = gridded.write_grid_netcdf(*grid, tmp_path / "mine.nc")
+    theirs = gridded.write_netcdf(gridded.to_dataset(*grid), tmp_path / "theirs.nc")
+    a, b = gridded.read_netcdf(mine), gridded.read_netcdf(theirs)
+    xr.testing.assert_identical(a, b)
+    status = [[r["status"] for r in rows[:1]] + [""], [r["status"] for r in rows[2:]]]
+    assert a["status"].values.tolist() == status and np.isnan(a["steady_speed"].values[0, 1])
+    assert _fill_values(mine) == _fill_values(theirs)

@@ -83,9 +83,9 @@ def write(out_dir: str, cols: Sequence[str], rows: Sequence[dict | None], meta: 
 def write_grid(out_dir: str, rows: Sequence[dict | None], keys: Sequence[str], axes_values: Sequence[Sequence[float]],
                joints: int, attrs: dict) -> str:
     """Write sweep.nc: the rows of a full grid as a NetCDF-4 file (``robodolphin.gridded``)."""
-    from .gridded import to_dataset, write_netcdf
+    from .gridded import write_grid_netcdf
 
-    return write_netcdf(to_dataset(rows, keys, axes_values, joints, attrs), os.path.join(out_dir, NETCDF_NAME))
+    return write_grid_netcdf(rows, keys, axes_values, joints, attrs, os.path.join(out_dir, NETCDF_NAME))
 
 
 def read_csv_rows(path: str, joints: int = 3, keys: Sequence[str] = ()) -> list[dict]:
