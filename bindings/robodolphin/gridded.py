@@ -88,7 +88,11 @@ def write_grid_netcdf(rows: Sequence[dict | None], keys: Sequence[str], axes_val
     writes a sweep's files then never imports xarray and pandas (about 0.4 s of a one-point sweep).
 
     Args:
-        rows, keys, axes_values, joints, attrs: As ``to_dataset``.
+        rows: The rows in grid order (first key slowest), None for a point not computed.
+        keys: The grid's keys, one dimension each.
+        axes_values: Each key's values.
+        joints: N-1, the number of joints (the torque variables).
+        attrs: The file's global attributes (configuration, settings, provenance).
         path: The file.
 
     Returns:
