@@ -63,6 +63,7 @@ PYBIND11_MODULE(_core, m) {
   bind::bind_spatial(m);
   bind::bind_actuators(m);
   bind::bind_cpg(m);
+  bind::bind_heading(m);
   bind::bind_simulation(m);
   bind::bind_env(m);
 }

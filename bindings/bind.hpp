@@ -156,5 +156,6 @@ void bind_simulation(py::module_& m);
 void bind_spatial(py::module_& m);
 void bind_env(py::module_& m);
 void bind_cpg(py::module_& m);      // bind_cpg.cpp: the CPG and the feedback controllers
+void bind_heading(py::module_& m);  // bind_heading.cpp: heading control of a spatial chain
 
 }  // namespace robodolphin::bind

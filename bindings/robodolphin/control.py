@@ -1,5 +1,6 @@
 """Feedback control of a CPG robot (docs/model.md §19): the step response of a speed or pitch
-loop, run in the C++ core at a fixed control rate, and its figures.
+loop, run in the C++ core at a fixed control rate, and its figures; and a spatial robot's heading
+loop (``loop="heading"``, robodolphin.heading, docs/model.md §19.4).
 
 The controllers are C++ classes (cpp/include/robodolphin/control.hpp); this module checks the
 arguments, runs the loop (``_core.run_closed_loop``) and measures the response
@@ -18,7 +19,7 @@ from . import _core
 from . import config as _config
 from .schema import ConfigError
 
-LOOPS = ("speed-frequency", "speed-amplitude", "depth", "head-pitch")
+LOOPS = ("speed-frequency", "speed-amplitude", "depth", "head-pitch", "heading")
 
 # Per loop: the setpoint's unit, the defaults (setpoints, gains, output limits, step time and run
 # length) and what the output is.  The gains were tuned on the paper's robot by hand, a few runs
@@ -57,9 +58,9 @@ def _check(name: str, value: float, lo: float, hi: float, unit: str, lo_open: bo
 
 def step_response(cfg: dict | None = None, loop: str = "speed-frequency", *, before: float | None = None,
                   after: float | None = None, t_step: float | None = None, duration: float | None = None,
-                  control_dt: float = 0.05, kp: float | None = None, ki: float | None = None,
+                  control_dt: float | None = None, kp: float | None = None, ki: float | None = None,
                   u_min: float | None = None, u_max: float | None = None, band: float = 0.05,
-                  window: float = 2.0) -> StepResponse:
+                  window: float = 2.0, kd: float | None = None) -> StepResponse:
     """Run the closed loop from rest with the setpoint stepping from ``before`` to ``after`` at
     ``t_step`` (s) and measure rise time (10-90 %, s), overshoot (% of the step), settling time
     (within ``band`` of the step, s) and steady error (setpoint - mean measured over the last
@@ -72,7 +73,16 @@ def step_response(cfg: dict | None = None, loop: str = "speed-frequency", *, bef
     cfg = _config.default_config() if cfg is None else cfg
     if loop not in LOOPS:
         raise ConfigError(f"loop must be one of {', '.join(LOOPS)}, got {loop!r}")
+    if loop == "heading":  # a spatial robot's loop: robodolphin.heading (heading in deg, bias limits in deg)
+        from .heading import heading_response
+
+        return heading_response(cfg, before=before, after=after, t_step=t_step, duration=duration,
+                                control_dt=control_dt, kp=kp, ki=ki, kd=kd, u_min=u_min, u_max=u_max, band=band,
+                                window=window)
+    if kd is not None:
+        raise ConfigError(f"kd (a derivative gain) is the heading loop's only, not the {loop} loop's")
     d = DEFAULTS[loop]
+    control_dt = 0.05 if control_dt is None else control_dt
     before = d["before"] if before is None else before
     after = d["after"] if after is None else after
     kp = d["kp"] if kp is None else kp
@@ -147,19 +157,29 @@ def step_figure(resp: StepResponse, ax=None):
              f"settling ({100 * f['band']:.0f} %) {f['settling_time']:.2f} s, steady error "
              f"{f['steady_error']:.3g} {u['steady_error']}")
     ax[0].set_title(title, fontsize=9)
-    name = {"depth": "depth", "head-pitch": "head pitch"}.get(resp.loop, "speed")
+    name = {"depth": "depth", "head-pitch": "head pitch", "heading": "heading"}.get(resp.loop, "speed")
     ax[0].set_ylabel(f"{name} ({u['measured']})")
     ax[0].legend(fontsize=8)
     out = resp.settings["output"]
-    y = np.degrees(s["offset"][:, 0]) if out == "offset" else s[out]
-    ax[1].plot(s["t"], y, color="C1")
-    ax[1].set_ylabel(f"CPG {out} ({resp.settings['output_unit']})")
+    if out == "bias":  # the heading loop: the yaw joint's scheduled bias and its limits
+        ax[1].plot(s["t"], s["bias"], color="C1")
+        for lim in (resp.settings["u_min"], resp.settings["u_max"]):
+            ax[1].axhline(lim, color="0.5", lw=0.6, ls=":")
+        ax[1].set_ylabel("yaw bias (deg)")
+    else:
+        y = np.degrees(s["offset"][:, 0]) if out == "offset" else s[out]
+        ax[1].plot(s["t"], y, color="C1")
+        ax[1].set_ylabel(f"CPG {out} ({resp.settings['output_unit']})")
     ax[1].set_xlabel("time (s)")
     return fig
 
 
 def write_csv(resp: StepResponse, path: str) -> None:
     """The series, one row per control instant, with the units in the header."""
+    if resp.loop == "heading":
+        from .heading import write_csv as heading_csv
+
+        return heading_csv(resp, path)
     s, u = resp.series, resp.units
     cols = ["t", "setpoint", "measured", "speed", "path_pitch", "depth", "head_pitch", "x", "y", "theta1",
             "frequency", "amplitude"]

@@ -86,6 +86,7 @@ void run_onestep(RunOf<Dyn>& run) {
   auto emit = [&](const Stop& s, const double* ys) {
     if (s.sample && (opt.record || s.t >= rec.keep_from)) rec.sample(sys, s.t, ys);
     if (s.boundary) record_boundary(run, ys);
+    if (s.sample && opt.observer) opt.observer(s.t, ys);
   };
   while (next < stops.size() && stops[next].t <= t) emit(stops[next++], y.data());
 

@@ -110,6 +110,7 @@ void validate(const Robot& robot, const FourierGait& gait, const SimOptions& opt
     throw std::invalid_argument("gait has " + std::to_string(gait.joints()) + " joints; the " +
                                 std::to_string(n) + "-link robot needs " + std::to_string(n - 1));
   check_options(opt);
+  if (opt.schedule) throw std::invalid_argument("a bias schedule needs a spatial chain (robot.joint_axes)");
   if (opt.ramp.active())
     throw std::invalid_argument("a maneuver ramp needs a spatial chain (robot.joint_axes): the planar chain cannot steer");
   const double T = gait.period(), t_end = opt.t0 + opt.periods * T;
@@ -160,6 +161,9 @@ void check_options(const SimOptions& opt) {
     throw std::invalid_argument("max_steps_per_output must be >= 1, got " + std::to_string(opt.max_steps_per_output));
   const IntegratorInfo& info = integrator(opt.integrator);
   if (info.check) info.check(opt);
+  if ((opt.schedule || opt.observer) && opt.integrator != "dopri5" && opt.integrator != "dop853")
+    throw std::invalid_argument("a bias schedule or an observer needs a one-step integrator (dopri5 or dop853), got '" +
+                                opt.integrator + "'");
 }
 
 

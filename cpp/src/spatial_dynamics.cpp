@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "robodolphin/heading.hpp"
 #include "spatial_kinematics.hpp"
 
 namespace robodolphin {
@@ -71,6 +72,14 @@ void SpatialDynamics::set_prescribed_state(double t, const double* y, const Four
         thd_[k] += ramp_->bias[k] * s_dot;
         thdd_[k] += ramp_->bias[k] * s_ddot;
       }
+    }
+    if (schedule_ && !schedule_->zero()) {
+      double b, b_dot, b_ddot;
+      schedule_->eval(t, b, b_dot, b_ddot);
+      const int k = schedule_->joint;
+      th_[k] += b;
+      thd_[k] += b_dot;
+      thdd_[k] += b_ddot;
     }
     gait_t_ = t;
     gait_cached_ = gait.id();

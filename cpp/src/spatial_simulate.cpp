@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "robodolphin/heading.hpp"
 #include "robodolphin/integrator.hpp"
 #include "robodolphin/simulate.hpp"
 #include "robodolphin/spatial_pose.hpp"
@@ -58,6 +59,11 @@ void validate(const SpatialRobot& robot, const FourierGait& gait, const SimOptio
                                   std::to_string(std::sqrt(q2)));
   }
   if (torques) torques->validate(n - 1);
+  if (opt.schedule) {
+    if (torques) throw std::invalid_argument("a bias schedule needs the prescribed mode (no torques)");
+    if (opt.schedule->joint < 0 || opt.schedule->joint >= n - 1)
+      throw std::invalid_argument("the bias schedule's joint must be in [0, " + std::to_string(n - 2) + "]");
+  }
   if (opt.ramp.active()) {
     if (torques) throw std::invalid_argument("a maneuver ramp needs the prescribed mode (no torques)");
     opt.ramp.check(n - 1);
@@ -118,6 +124,7 @@ SimResult simulate(const SpatialRobot& robot, const FourierGait& gait, const Sim
   res.duration = opt.periods * res.period;
   SpatialSystem sys(robot, gait, opt, torques);
   if (opt.ramp.active()) sys.dyn.set_ramp(&opt.ramp);
+  if (opt.schedule) sys.dyn.set_schedule(opt.schedule);
   Recorder rec(res, opt.t0 + res.duration - res.period * (1 + 1e-9));
   std::vector<double> boundary_x, boundary_y;
   const std::vector<double> y0 = initial_state(robot, gait, opt, torques == nullptr);

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <atomic>
+#include <functional>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -24,6 +25,8 @@
 #include "robodolphin/spatial_robot.hpp"
 
 namespace robodolphin {
+
+struct BiasSchedule;  // robodolphin/heading.hpp
 
 class SimulationError : public std::runtime_error {
  public:
@@ -74,6 +77,11 @@ struct SimOptions {
   const std::atomic<bool>* cancel = nullptr;
   // A maneuver (spatial chains, prescribed mode; robodolphin/ramp.hpp): inactive (empty) by default.
   InputRamp ramp;
+  // The heading loop's hooks (robodolphin/heading.hpp; spatial chains, prescribed mode, one-step
+  // integrators): a joint's bias schedule added to the gait's angles (nullptr: none), and a function
+  // called at every sample with (t, y) there, before the integration goes on (empty: none).
+  const BiasSchedule* schedule = nullptr;
+  std::function<void(double, const double*)> observer;
 };
 
 // A spatial chain's run (dim = 3) has its own shapes: q S x (N+6), u and udot S x (N+5),

@@ -19,6 +19,8 @@
 
 namespace robodolphin {
 
+struct BiasSchedule;  // robodolphin/heading.hpp
+
 class SpatialDynamics {
  public:
   // 1/s: the quaternion's norm error decays as exp(-lambda t) (d|q|^2/dt = lambda (1 - |q|^2) |q|^2),
@@ -48,6 +50,16 @@ class SpatialDynamics {
     motion_.ramp = ramp_;
     gait_t_ = std::numeric_limits<double>::quiet_NaN();
   }
+
+  // The heading loop's bias schedule (robodolphin/heading.hpp; prescribed mode), added to its joint's
+  // angle after the ramp; nullptr: none.  It must outlive the evaluations; ramps appended to it
+  // must start after every time evaluated so far (the cached angles stay valid).
+  void set_schedule(const BiasSchedule* schedule) {
+    schedule_ = schedule;
+    gait_t_ = std::numeric_limits<double>::quiet_NaN();
+  }
+  // The prescribed state at t alone (joint angles with the ramp and the schedule), for positions().
+  void set_pose(double t, const double* y, const FourierGait& gait) { set_prescribed_state(t, y, gait); }
 
   void prescribed(double t, const double* y, const FourierGait& gait, hydro::Regime regime, double* ydot);
   // Both fixed branches a and b of the fluke at one state: a by a full evaluation, b from it by
@@ -121,6 +133,7 @@ class SpatialDynamics {
   double gait_t_ = std::numeric_limits<double>::quiet_NaN();
   unsigned long gait_cached_ = 0;
   const InputRamp* ramp_ = nullptr;
+  const BiasSchedule* schedule_ = nullptr;
   hydro::BlendSpec blend_;
 };
 
