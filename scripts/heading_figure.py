@@ -30,7 +30,7 @@ def main() -> None:
     out = {"start_solve_wall_s": t_start}
     for after in (45.0, -45.0):
         t0 = time.perf_counter()
-        r = heading.heading_response(cfg, after=after, robot=robot, start=start)
+        r = control.heading_response(cfg, after=after, robot=robot, start=start)
         wall = time.perf_counter() - t0
         out[f"{after:+g}"] = {**{k: r.figures[k] for k in ("rise_time", "overshoot", "settling_time", "steady_error",
                                                             "settled")},

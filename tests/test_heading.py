@@ -32,7 +32,7 @@ def plant():
 @pytest.fixture(scope="module")
 def steps(plant):
     cfg, _, robot, start = plant
-    return {sign: heading.heading_response(cfg, after=sign * 45.0, robot=robot, start=start, **RUN)
+    return {sign: control.heading_response(cfg, after=sign * 45.0, robot=robot, start=start, **RUN)
             for sign in (1, -1)}
 
 
@@ -102,7 +102,7 @@ def test_held_bias_turns_at_the_steady_turn_rate(plant):
     tr = steady_turn(bcfg, robot=robot, cycle_samples=8)
     assert tr["status"] in ("newton", "integration")
     T = 1.0 / cfg["wave"]["f"]
-    r = heading.heading_response(cfg, before=0.0, after=10.0, t_step=T, duration=4 * T + 1e-9, control_dt=T / 4,
+    r = control.heading_response(cfg, before=0.0, after=10.0, t_step=T, duration=4 * T + 1e-9, control_dt=T / 4,
                                  kp=0.0, ki=0.0, kd=0.0, b0=bias, window=T, start=tr, robot=robot)
     s = r.series
     rate = (s["measured"][-1] - s["measured"][-5]) / (s["t"][-1] - s["t"][-5])
@@ -125,7 +125,7 @@ def test_held_bias_turns_at_the_steady_turn_rate(plant):
 ])
 def test_bounds(kw, match):
     with pytest.raises(rd.ConfigError, match=match):
-        heading.heading_response(None, **kw)
+        control.heading_response(None, **kw)
 
 
 def test_heading_command(tmp_path, capsys):

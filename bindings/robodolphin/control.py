@@ -74,8 +74,6 @@ def step_response(cfg: dict | None = None, loop: str = "speed-frequency", *, bef
     if loop not in LOOPS:
         raise ConfigError(f"loop must be one of {', '.join(LOOPS)}, got {loop!r}")
     if loop == "heading":  # a spatial robot's loop: robodolphin.heading (heading in deg, bias limits in deg)
-        from .heading import heading_response
-
         return heading_response(cfg, before=before, after=after, t_step=t_step, duration=duration,
                                 control_dt=control_dt, kp=kp, ki=ki, kd=kd, u_min=u_min, u_max=u_max, band=band,
                                 window=window)
@@ -141,6 +139,15 @@ def step_response(cfg: dict | None = None, loop: str = "speed-frequency", *, bef
                     output_unit=d["output_unit"], rhs_evals=int(raw["rhs_evals"]),
                     measurement="cycle-averaged: the head point's displacement over the last CPG period")
     return StepResponse(loop, series, f, settings, units)
+
+
+def heading_response(cfg: dict | None = None, **kwargs) -> StepResponse:
+    """A spatial robot's heading loop (docs/model.md §19.4): ``robodolphin.heading.run``'s arguments
+    (heading setpoints in deg, ``kp`` deg/deg, ``ki`` 1/s, ``kd`` s, bias limits ``u_min``, ``u_max``
+    and ``b0`` in deg, ``start``: a ``rd.turn`` result to start on, ``robot``) and its figures."""
+    from . import heading
+
+    return StepResponse("heading", *heading.run(cfg, **kwargs))
 
 
 def step_figure(resp: StepResponse, ax=None):

@@ -54,12 +54,13 @@ def heading_config(cfg: dict) -> tuple[dict, int]:
     return cfg, axes.index("yaw")
 
 
-def heading_response(cfg: dict | None = None, *, before: float | None = None, after: float | None = None,
+def run(cfg: dict | None = None, *, before: float | None = None, after: float | None = None,
                      t_step: float | None = None, duration: float | None = None, control_dt: float | None = None,
                      kp: float | None = None, ki: float | None = None, kd: float | None = None,
                      u_min: float | None = None, u_max: float | None = None, band: float = 0.05, window: float = 2.0, b0: float = 0.0,
                      start: dict | None = None, robot=None):
-    """The heading loop's step response (``robodolphin.control.StepResponse``, loop ``"heading"``).
+    """The heading loop's step response: ``(series, figures, settings, units)`` of a
+    ``robodolphin.control.StepResponse`` (``control.heading_response`` makes one).
 
     Args:
         cfg: A configuration: spatial with a yaw joint, or planar (then the report's turning robot).
@@ -80,11 +81,10 @@ def heading_response(cfg: dict | None = None, *, before: float | None = None, af
         robot: The ``_core.SpatialRobot`` of the loop's configuration (to reuse one).
 
     Returns:
-        A StepResponse: series at every control instant (``t`` s, ``setpoint``, ``measured`` and
+        The StepResponse's parts: series at every control instant (``t`` s, ``setpoint``, ``measured`` and
         ``head_heading`` deg, ``command`` and ``bias`` deg, ``turn_rate`` deg/s, ``com`` m) and the
         figures (rise, overshoot, settling time, steady error in deg).
     """
-    from .control import StepResponse
     from .turn import turn as steady_turn
 
     cfg = _config.default_config() if cfg is None else cfg
@@ -166,11 +166,11 @@ def heading_response(cfg: dict | None = None, *, before: float | None = None, af
                                 "gait period", warnings=warnings,
                     law="bias = b0 - (kp e + ki I - kd heading'), e = wrap(setpoint - heading); each command ramped (quintic, C2) "
                         "over one control step, one step after it is decided")
-    return StepResponse("heading", series, f, settings, units)
+    return series, f, settings, units
 
 
 def write_csv(resp, path: str) -> None:
-    """The heading loop's series, one row per control instant, with the units in the header."""
+    """The heading loop's series (a StepResponse's), one row per control instant, units in the header."""
     s, u = resp.series, resp.units
     cols = ["t", "setpoint", "measured", "error", "command", "bias", "head_heading", "turn_rate"]
     header = [f"{c} ({u[c]})" for c in cols] + ["com_x (m)", "com_y (m)", "com_z (m)"]
