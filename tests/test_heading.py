@@ -64,8 +64,9 @@ def test_heading_loop_settles_within_its_figures(steps):
 def test_mirrored_step_gives_the_mirrored_response(steps):
     """The straight start cycle is symmetric under the mirror z -> -z (the pitch gait swims in the
     vertical x-y plane) and a yaw bias b mirrors to -b, so the -45 deg step's heading is the +45 deg
-    step's negated.  The floating-point arithmetic is not mirror-exact (the error control sees the
-    same norms, but rounding differs), so to a tolerance well inside the integrator's: 1e-6 deg."""
+    step's negated.  IEEE arithmetic is sign-symmetric, and on the machine this was written on the two
+    runs mirror to the bit; the tolerance (1e-6 deg, far inside the integrator's) leaves room for a
+    libm whose sin, cos or atan2 are not exactly odd in the last bit."""
     p, m = steps[1].series, steps[-1].series
     ok = np.isfinite(p["measured"])
     assert np.max(np.abs(p["measured"][ok] + m["measured"][ok])) < 1e-6

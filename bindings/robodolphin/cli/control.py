@@ -76,9 +76,11 @@ def add_parsers(sub) -> None:
     p.add_argument("--before", type=float, default=None, help="setpoint before the step (m/s, m or deg; default per loop)")
     p.add_argument("--after", type=float, default=None, help="setpoint after the step (default per loop)")
     p.add_argument("--step-time", type=float, default=None, help="time of the step (s; default per loop: 30 for "
-                                                                  "speed, 10 for depth, 20 for head pitch)")
+                                                                  "speed, 10 for depth, 20 for head pitch, 1 for "
+                                                                  "heading)")
     p.add_argument("--duration", type=float, default=None, help="run length from rest (s), at most 1000 (default "
-                                                                 "per loop: 50 for speed, 40 for depth and head pitch)")
+                                                                 "per loop: 50 for speed, 40 for depth and head "
+                                                                 "pitch, 25 for heading)")
     p.add_argument("--control-dt", type=float, default=None,
                    help="control step (s; default 0.05, heading 0.1), in [0.001, 1] and at most a quarter of the CPG "
                         "period; heading: in [T/16, 1] (T the gait period)")
