@@ -57,7 +57,8 @@ def heading_config(cfg: dict) -> tuple[dict, int]:
 def run(cfg: dict | None = None, *, before: float | None = None, after: float | None = None,
                      t_step: float | None = None, duration: float | None = None, control_dt: float | None = None,
                      kp: float | None = None, ki: float | None = None, kd: float | None = None,
-                     u_min: float | None = None, u_max: float | None = None, band: float = 0.05, window: float = 2.0, b0: float = 0.0,
+                     u_min: float | None = None, u_max: float | None = None, band: float = 0.05, window: float = 2.0,
+                     b0: float = 0.0,
                      start: dict | None = None, robot=None):
     """The heading loop's step response: ``(series, figures, settings, units)`` of a
     ``robodolphin.control.StepResponse`` (``control.heading_response`` makes one).
@@ -127,6 +128,9 @@ def run(cfg: dict | None = None, *, before: float | None = None, after: float | 
         if not start["straight"]:
             warnings.append(f"the start gait turns already ({start['turn_rate_deg_s']:.3g} deg/s): the heading "
                             "drifts before the step")
+    elif not isinstance(start, dict) or start.get("status") not in ("newton", "integration") or "steady" not in start:
+        raise ConfigError("start must be a converged rd.turn result of the loop's robot (status newton or "
+                          "integration)")
     y0 = list(start["steady"].y0)
     sim = hcfg["sim"]
     integrator = sim["integrator"] if sim["integrator"] in ("dopri5", "dop853") else "dopri5"
@@ -164,7 +168,8 @@ def run(cfg: dict | None = None, *, before: float | None = None, after: float | 
                     final_turn_rate_deg_s=float(rate[-1]),
                     measurement="cycle-averaged: the heading of the mass centre's displacement over the last "
                                 "gait period", warnings=warnings,
-                    law="bias = b0 - (kp e + ki I - kd heading'), e = wrap(setpoint - heading); each command ramped (quintic, C2) "
+                    law="bias = b0 - (kp e + ki I - kd heading'), e = wrap(setpoint - heading); each command "
+                        "ramped (quintic, C2) "
                         "over one control step, one step after it is decided")
     return series, f, settings, units
 

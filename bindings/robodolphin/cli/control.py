@@ -51,7 +51,8 @@ def cmd_control(args, argv) -> int:
     if r.loop == "heading":
         lines.append(f"  yaw bias (joint {r.settings['yaw_joint'] + 1}) peak {r.settings['bias_peak_deg']:.3f} deg "
                      f"(limits [{r.settings['u_min']:g}, {r.settings['u_max']:g}] deg), at the end "
-                     f"{r.settings['final_bias_deg']:.4g} deg; turn rate at the end {r.settings['final_turn_rate_deg_s']:.4g} "
+                     f"{r.settings['final_bias_deg']:.4g} deg; turn rate at the end "
+                     f"{r.settings['final_turn_rate_deg_s']:.4g} "
                      "deg/s")
         lines += [f"  warning: {w}" for w in r.settings["warnings"]]
     if not f["settled"]:
@@ -64,7 +65,8 @@ def cmd_control(args, argv) -> int:
 
 
 def add_parsers(sub) -> None:
-    p = parser(sub, "control", "step response of a feedback loop on the CPG gait (speed or pitch) or of a spatial robot's heading",
+    p = parser(sub, "control",
+               "step response of a feedback loop on the CPG gait (speed or pitch) or of a spatial robot's heading",
                "with --out DIR: step_response.csv (every control instant: setpoint, measured, the CPG's drive), "
                "step_response.png (--format adds .svg/.pdf) and summary.json.")
     add_common(p)
@@ -86,8 +88,9 @@ def add_parsers(sub) -> None:
                         "period; heading: in [T/16, 1] (T the gait period)")
     p.add_argument("--kp", type=float, default=None, help="proportional gain (output unit per setpoint unit)")
     p.add_argument("--ki", type=float, default=None, help="integral gain (per second)")
-    p.add_argument("--kd", type=float, default=None, help="heading loop only: derivative gain on the measured heading's "
-                                                          "rate (s: deg of bias per deg/s), in [0, 100]")
+    p.add_argument("--kd", type=float, default=None,
+                   help="heading loop only: derivative gain on the measured heading's rate (s: deg of bias per deg/s), "
+                        "in [0, 100]")
     p.add_argument("--u-min", type=float, default=None, help="the output's lower limit (Hz, 1 or deg; heading: the "
                                                                "yaw bias's, deg, within [-60, 60], default -20)")
     p.add_argument("--u-max", type=float, default=None, help="the output's upper limit")
