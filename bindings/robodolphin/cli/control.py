@@ -42,7 +42,8 @@ def cmd_control(args, argv) -> int:
         s["files"] = files
         write_json(os.path.join(out, "summary.json"), {**s, "provenance": provenance(cfg, argv)})
     lines = [f"control: {r.loop} step {r.settings['before']:g} -> {r.settings['after']:g} {u['setpoint']} at "
-             f"t = {r.settings['t_step']:g} s (control_dt {r.settings['control_dt']:g} s, PI kp={r.settings['kp']:g} "
+             f"t = {r.settings['t_step']:g} s (control_dt {r.settings['control_dt']:g} s, "
+             f"{'PID' if 'kd' in r.settings else 'PI'} kp={r.settings['kp']:g} "
              f"ki={r.settings['ki']:g}" + (f" kd={r.settings['kd']:g}" if "kd" in r.settings else "") +
              f" on the {r.settings['output']})",
              f"  rise time (10-90 %) {f['rise_time']:.3f} s, overshoot {f['overshoot']:.2f} %, settling time "
