@@ -1,6 +1,7 @@
 // The control-step API (robodolphin/stepper.hpp, docs/model.md §17): one environment
 // (TorqueStepper) and B of them stepped in one call (StepperBatch), for robodolphin.envs.
 // Every step releases the GIL.
+#include "robodolphin/cpg_stepper.hpp"
 #include "robodolphin/stepper.hpp"
 
 #include "bind.hpp"
@@ -25,6 +26,52 @@ StepperOptions options(double dt, const std::vector<double>& torque_limit, doubl
   o.c_stop = c_stop;
   o.c_joint = c_joint;
   return o;
+}
+
+CpgStepperOptions cpg_options(double dt, double base_frequency, bool common_offset, const std::vector<double>& low,
+                              const std::vector<double>& high, bool observe_alpha, double rtol, double atol,
+                              double max_step, long max_steps) {
+  CpgStepperOptions o;
+  o.dt = dt;
+  o.base_frequency = base_frequency;
+  o.common_offset = common_offset;
+  o.low = low;
+  o.high = high;
+  o.observe_alpha = observe_alpha;
+  o.rtol = rtol;
+  o.atol = atol;
+  o.max_step = max_step;
+  o.max_steps = max_steps;
+  return o;
+}
+
+// A batch's StepInfo fields as (lanes,) arrays in a dict (and the messages as a list).
+py::dict info_dict(const std::vector<StepInfo>& info) {
+  const int B = static_cast<int>(info.size());
+  py::array_t<double> abs_work(B), net_work(B), stop_work(B), damping_work(B), dx(B);
+  py::array_t<int> clipped(B);
+  py::array_t<bool> ok(B);
+  py::list messages;
+  for (int i = 0; i < B; ++i) {
+    abs_work.mutable_data()[i] = info[i].abs_work;
+    net_work.mutable_data()[i] = info[i].net_work;
+    stop_work.mutable_data()[i] = info[i].stop_work;
+    damping_work.mutable_data()[i] = info[i].damping_work;
+    dx.mutable_data()[i] = info[i].dx;
+    clipped.mutable_data()[i] = info[i].clipped;
+    ok.mutable_data()[i] = info[i].ok;
+    messages.append(info[i].message);
+  }
+  py::dict d;
+  d["ok"] = ok;
+  d["abs_work"] = abs_work;
+  d["net_work"] = net_work;
+  d["stop_work"] = stop_work;
+  d["damping_work"] = damping_work;
+  d["dx"] = dx;
+  d["clipped"] = clipped;
+  d["messages"] = messages;
+  return d;
 }
 
 }  // namespace
@@ -135,34 +182,131 @@ void bind_env(py::module_& m) {
                py::gil_scoped_release release;
                b.step(tv.data(), info, threads);
              }
-             py::array_t<double> abs_work(B), net_work(B), stop_work(B), damping_work(B), dx(B);
-             py::array_t<int> clipped(B);
-             py::array_t<bool> ok(B);
-             py::list messages;
-             for (int i = 0; i < B; ++i) {
-               abs_work.mutable_data()[i] = info[i].abs_work;
-               net_work.mutable_data()[i] = info[i].net_work;
-               stop_work.mutable_data()[i] = info[i].stop_work;
-               damping_work.mutable_data()[i] = info[i].damping_work;
-               dx.mutable_data()[i] = info[i].dx;
-               clipped.mutable_data()[i] = info[i].clipped;
-               ok.mutable_data()[i] = info[i].ok;
-               messages.append(info[i].message);
-             }
-             py::dict d;
-             d["ok"] = ok;
-             d["abs_work"] = abs_work;
-             d["net_work"] = net_work;
-             d["stop_work"] = stop_work;
-             d["damping_work"] = damping_work;
-             d["dx"] = dx;
-             d["clipped"] = clipped;
-             d["messages"] = messages;
-             return d;
+             return info_dict(info);
            },
            py::arg("tau"), py::arg("threads") = 1,
            "every lane one control step (tau (lanes, joints), N m; non-finite torques fail that lane); a dict of "
            "(lanes,) arrays ok, abs_work (J), net_work (J), stop_work (J), damping_work (J), dx (m), clipped, and messages");
+
+  py::class_<CpgStepper>(m, "CpgStepper",
+                         "One control step of the CPG-driven chain with the drive held (docs/model.md 17, the CPG action).")
+      .def(py::init([](const Robot& robot, const std::shared_ptr<Cpg>& cpg, double dt, double base_frequency,
+                       bool common_offset, const std::vector<double>& low, const std::vector<double>& high,
+                       bool observe_alpha, double rtol, double atol, double max_step, long max_steps) {
+             return CpgStepper(robot, cpg, cpg_options(dt, base_frequency, common_offset, low, high, observe_alpha,
+                                                       rtol, atol, max_step, max_steps));
+           }),
+           py::arg("robot"), py::arg("cpg"), py::arg("dt"), py::arg("base_frequency"), py::arg("common_offset"),
+           py::arg("low"), py::arg("high"), py::arg("observe_alpha") = false, py::arg("rtol") = 1e-8,
+           py::arg("atol") = 1e-10, py::arg("max_step") = 0.025, py::arg("max_steps") = 100000,
+           py::keep_alive<1, 2>())
+      .def_property_readonly("joints", &CpgStepper::joints)
+      .def_property_readonly("state_size", &CpgStepper::state_size)
+      .def_property_readonly("action_size", &CpgStepper::action_size)
+      .def_property_readonly("observation_size", &CpgStepper::observation_size)
+      .def_property_readonly("time", &CpgStepper::time, "s since reset")
+      .def_property_readonly("state",
+                             [](const CpgStepper& s) {
+                               std::vector<double> y(s.state().begin(), s.state().begin() + s.state_size());
+                               return to_array(y, {s.state_size()});
+                             },
+                             "(x, y, theta_1, u_1, u_2, u_3, the CPG's states)")
+      .def_property_readonly("frequency", [](const CpgStepper& s) { return s.drive_cpg().drive().frequency; },
+                             "the drive held: f, Hz")
+      .def_property_readonly("amplitude", [](const CpgStepper& s) { return s.drive_cpg().drive().amplitude; })
+      .def_property_readonly("offset", [](const CpgStepper& s) { return s.drive_cpg().drive().offset; }, "rad")
+      .def("alpha", &CpgStepper::alpha, "the fluke's angle of attack at the state, rad")
+      .def("observation",
+           [](CpgStepper& s) {
+             py::array_t<double> o(s.observation_size());
+             s.observation(o.mutable_data());
+             return o;
+           })
+      .def("reset",
+           [](CpgStepper& s, const Array& y) {
+             auto yv = vec(y, s.state_size(), "y");
+             s.reset(yv.data());
+             py::array_t<double> o(s.observation_size());
+             s.observation(o.mutable_data());
+             return o;
+           },
+           py::arg("y"), "the state y and t = 0; returns the observation")
+      .def("step",
+           [](CpgStepper& s, const Array& action) {
+             auto av = vec(action, s.action_size(), "action");
+             py::array_t<double> o(s.observation_size());
+             double* out = o.mutable_data();
+             StepInfo info;
+             {
+               py::gil_scoped_release release;
+               info = s.step(av.data());
+               s.observation(out);
+             }
+             return py::make_tuple(o, info);
+           },
+           py::arg("action"), "one control step with the drive held; (observation, StepInfo)");
+
+  py::class_<CpgStepperBatch>(m, "CpgStepperBatch", "B CpgSteppers of one robot, stepped in one call on threads.")
+      .def(py::init([](const Robot& robot, const std::shared_ptr<Cpg>& cpg, int lanes, double dt,
+                       double base_frequency, bool common_offset, const std::vector<double>& low,
+                       const std::vector<double>& high, bool observe_alpha, double rtol, double atol, double max_step,
+                       long max_steps) {
+             return std::make_unique<CpgStepperBatch>(
+                 robot, cpg,
+                 cpg_options(dt, base_frequency, common_offset, low, high, observe_alpha, rtol, atol, max_step,
+                             max_steps),
+                 lanes);
+           }),
+           py::arg("robot"), py::arg("cpg"), py::arg("lanes"), py::arg("dt"), py::arg("base_frequency"),
+           py::arg("common_offset"), py::arg("low"), py::arg("high"), py::arg("observe_alpha") = false,
+           py::arg("rtol") = 1e-8, py::arg("atol") = 1e-10, py::arg("max_step") = 0.025,
+           py::arg("max_steps") = 100000, py::keep_alive<1, 2>())
+      .def_property_readonly("lanes", &CpgStepperBatch::lanes)
+      .def_property_readonly("state_size", [](CpgStepperBatch& b) { return b.lane(0).state_size(); })
+      .def("reset",
+           [](CpgStepperBatch& b, int lane, const Array& y) {
+             if (lane < 0 || lane >= b.lanes())
+               throw std::invalid_argument("lane must be in [0, " + std::to_string(b.lanes() - 1) + "], got " +
+                                           std::to_string(lane));
+             auto yv = vec(y, b.lane(lane).state_size(), "y");
+             b.lane(lane).reset(yv.data());
+           },
+           py::arg("lane"), py::arg("y"))
+      .def("states",
+           [](CpgStepperBatch& b) {
+             const int B = b.lanes(), n = b.lane(0).state_size();
+             py::array_t<double> a({B, n});
+             double* out = a.mutable_data();
+             for (int i = 0; i < B; ++i) std::copy_n(b.lane(i).state().data(), n, out + static_cast<std::size_t>(i) * n);
+             return a;
+           })
+      .def("observations",
+           [](CpgStepperBatch& b) {
+             const int B = b.lanes(), O = b.lane(0).observation_size();
+             py::array_t<double> a({B, O});
+             for (int i = 0; i < B; ++i) b.lane(i).observation(a.mutable_data() + static_cast<std::size_t>(i) * O);
+             return a;
+           })
+      .def("step",
+           [](CpgStepperBatch& b, const Array& actions, int threads) {
+             const int B = b.lanes(), A = b.lane(0).action_size(), O = b.lane(0).observation_size();
+             if (actions.ndim() != 2 || actions.shape(0) != B || actions.shape(1) != A)
+               throw std::invalid_argument("actions must be (" + std::to_string(B) + ", " + std::to_string(A) +
+                                           ") (lanes, action entries)");
+             std::vector<double> av(actions.data(), actions.data() + actions.size());
+             std::vector<StepInfo> info;
+             py::array_t<double> obs({B, O});
+             double* o = obs.mutable_data();
+             {
+               py::gil_scoped_release release;
+               b.step(av.data(), info, o, threads);
+             }
+             py::dict d = info_dict(info);
+             d["obs"] = obs;
+             return d;
+           },
+           py::arg("actions"), py::arg("threads") = 1,
+           "every lane one control step; a dict of (lanes,) arrays as StepperBatch.step's and obs (lanes, observation)");
 }
 
 }  // namespace robodolphin::bind

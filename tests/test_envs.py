@@ -193,7 +193,7 @@ def test_failed_lane_fails_alone(robot):
     (dict(w_energy=-0.1), "w_energy must be in [0, 1e+06]"),
     (dict(init_noise=2.0), "init_noise must be in [0, 1]"),
     (dict(observe_alpha="yes"), "observe_alpha must be True or False"),
-    (dict(action="cpg"), "action must be one of 'torque'"),
+    (dict(action="fin"), "action must be one of 'torque', 'cpg'"),
     (dict(rtol=2.0), "rtol"),
     (dict(integrator="euler"), "integrator must be 'dopri5' or 'rk4'"),
     (dict(integrator="rk4", substeps=0), "substeps must be in [1, 100000]"),

@@ -12,6 +12,7 @@
 #include <thread>
 #include <vector>
 
+#include "control_step.hpp"
 #include "events.hpp"
 #include "integrators/dopri5_method.hpp"
 #include "numerics.hpp"
@@ -180,106 +181,14 @@ int TorqueStepper::branch() {
   return r == hydro::Regime::Lift ? 0 : r == hydro::Regime::Blend ? 2 : 1;
 }
 
-// One control step by dopri5 (the one-step driver's loop of onestep.hpp without outputs): the
+// One control step by dopri5 (control_step.hpp: the one-step driver's loop without outputs): the
 // chain's state and quadratures in a State (FixedState or std::vector) for the step.  Returns false
 // with why and when on a failure.
 template <class Method>
 bool TorqueStepper::Impl::dopri5(Method& method, StepInfo& info, std::string& why, double& when) {
-  using R = hydro::Regime;
-  using State = typename Method::State;
-  State y = make_state<State>(n + kWork), dy = y, yn = y, dyn = y, yi = y;
-  std::copy(this->y.begin(), this->y.end(), y.begin());
-  long nfe = 0;
-  bool finite = true;
-  auto f = [&](const State& s, State& ds, double tt) {
-    ++nfe;
-    if (!deriv(s, ds, tt)) finite = false;
-  };
-  double t = this->t;
-  const double t_end = this->t + opt.dt;
-  auto fail = [&](const std::string& what, double at) {
-    why = what;
-    when = at;
-    info.rhs_evals = nfe;
-    return false;
-  };
-  // The held torques change at the step's start: a sliding motion continues only while both
-  // branches still push into the surface (else it leaves to the side whose flow leaves it).
-  if (sys.regime == R::Blend) {
-    sys.branch_rates(t, y.data(), sys.surface);
-    if (!(sys.gdot_a < 0 && sys.gdot_b > 0)) {
-      const SwitchedLoad::Surface& sf = sys.surfaces[sys.surface];
-      sys.regime = sys.gdot_a >= 0 ? sf.a : sf.b;
-    }
-  }
-  f(y, dy, t);
-  if (!finite) return fail("non-finite derivative", t);
-  double g[System::kMaxRoots], gn[System::kMaxRoots], gd[System::kMaxRoots], gdn[System::kMaxRoots];
-  sys.cached_roots(g);
-  sys.cached_rates(gd);
-  const double hmax = std::min(opt.max_step, opt.dt);
-  double hh = h;
-  long steps = 0, events = 0;
-  int bad = 0;
-  while (t < t_end) {
-    const double room = t_end - t;
-    const double want = std::min(hh, hmax);
-    const bool last = want >= room;
-    const double used = last ? room : want;
-    double dt = used;
-    finite = true;
-    const bool ok = method.attempt(f, t, y, dy, dt, yn, dyn);
-    if (!finite) {
-      hh = 0.25 * want;
-      if (++bad > 60) return fail("non-finite derivative", t);
-      continue;
-    }
-    if (!ok) {
-      hh = dt;
-      if (!(hh > 1e-14 * std::max(1.0, std::fabs(t)))) return fail("step size underflow", t);
-      continue;
-    }
-    bad = 0;
-    const double t_new = last ? t_end : t + used;
-    // The step size a last, shortened step suggests says nothing of the next control step.
-    hh = last ? std::max(hh, dt) : dt;
-    ++steps;
-    sys.cached_roots(gn);
-    sys.cached_rates(gdn);
-    method.accepted(t, t_new, used, y, dy, yn, dyn);
-    const StepSwitch sw = first_switch(sys, method, f, yi, t, t_new, g, gn, gd, gdn);
-    const double t_stop = sw.t_stop;
-    const bool event = sw.event;
-    if (event) {
-      method.prepare(f).calc(t_stop, yi);
-      if (++events > kMaxEventsPerStop)
-        return fail("more than " + std::to_string(kMaxEventsPerStop) +
-                        " stall events in one control step: the fluke force chatters",
-                    t_stop);
-      sys.regime = sys.after_root(t_stop, yi.data(), sw.dir);
-      y = yi;
-      t = t_stop;
-      finite = true;
-      f(y, dy, t);
-      if (!finite) return fail("non-finite derivative", t);
-      sys.cached_roots(g);
-      sys.cached_rates(gd);
-    } else {
-      y = yn;
-      dy = dyn;
-      t = t_new;
-      std::copy(gn, gn + sys.roots, g);
-      std::copy(gdn, gdn + sys.roots, gd);
-    }
-    if (steps > opt.max_steps)
-      return fail("more than " + std::to_string(opt.max_steps) + " integrator steps in one control step", t);
-  }
-  std::copy(y.begin(), y.end(), this->y.begin());
-  h = hh;
-  info.steps = steps;
-  info.rhs_evals = nfe;
-  info.events = events;
-  return true;
+  auto d = [this](const auto& s, auto& ds, double tt) { return deriv(s, ds, tt); };
+  return dopri5_control_step(sys, method, d, y, n + kWork, t, opt.dt, opt.max_step, opt.max_steps, h, info, why,
+                             when);
 }
 
 // One control step by classic RK4 in `substeps` equal steps, the fluke's hard switch evaluated at
@@ -375,25 +284,12 @@ StepperBatch::StepperBatch(const Robot& robot, const StepperOptions& options, in
 }
 
 void StepperBatch::step(const double* tau, std::vector<StepInfo>& info, int threads) {
-  if (threads < 0 || threads > 256)
-    throw std::invalid_argument("threads must be in [0, 256] (0: one per core), got " + std::to_string(threads));
   const int B = lanes(), J = lanes_.front().joints();
-  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
-  threads = std::min(threads, B);
   info.assign(B, StepInfo{});
   // Contiguous lanes per thread; each lane's step depends on that lane alone.
-  auto work = [&](int first, int end) {
+  for_lanes(B, threads, [&](int first, int end) {
     for (int i = first; i < end; ++i) info[i] = lanes_[i].step(tau + static_cast<std::size_t>(i) * J);
-  };
-  if (threads == 1) {
-    work(0, B);
-    return;
-  }
-  std::vector<std::thread> pool;
-  pool.reserve(threads - 1);
-  for (int w = 1; w < threads; ++w) pool.emplace_back(work, w * B / threads, (w + 1) * B / threads);
-  work(0, B / threads);
-  for (auto& th : pool) th.join();
+  });
 }
 
 }  // namespace robodolphin

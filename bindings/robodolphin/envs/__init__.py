@@ -1,6 +1,7 @@
 """Gymnasium environments of the robot (docs/envs.md; the stepping is docs/model.md §17).
 
-Importing this module registers ``robodolphin/Swim-v0`` with Gymnasium (``import robodolphin``
+Importing this module registers ``robodolphin/Swim-v0`` (joint torques; ``action="cpg"`` for the
+CPG's drive) and ``robodolphin/SwimCPG-v0`` (the same with ``action="cpg"``) with Gymnasium (``import robodolphin``
 alone does not import Gymnasium)::
 
     import gymnasium
@@ -18,16 +19,19 @@ try:
 except ImportError as e:  # pragma: no cover - the extra is part of the test installation
     raise ImportError("robodolphin.envs needs Gymnasium: pip install 'robodolphin[envs]'") from e
 
-from .swim import ACTIONS, SwimConfig, SwimEnv
+from .swim import ACTIONS, CPG_OFFSETS, SwimConfig, SwimEnv
 from .vector import SwimVectorEnv
 
 ENV_ID = "robodolphin/Swim-v0"
+CPG_ENV_ID = "robodolphin/SwimCPG-v0"
 
-if ENV_ID not in gymnasium.registry:
-    gymnasium.register(
-        id=ENV_ID,
-        entry_point="robodolphin.envs.swim:SwimEnv",
-        vector_entry_point="robodolphin.envs.vector:SwimVectorEnv",
-    )
+for _id, _kwargs in ((ENV_ID, {}), (CPG_ENV_ID, {"action": "cpg"})):
+    if _id not in gymnasium.registry:
+        gymnasium.register(
+            id=_id,
+            entry_point="robodolphin.envs.swim:SwimEnv",
+            vector_entry_point="robodolphin.envs.vector:SwimVectorEnv",
+            kwargs=_kwargs,
+        )
 
-__all__ = ["ACTIONS", "ENV_ID", "SwimConfig", "SwimEnv", "SwimVectorEnv"]
+__all__ = ["ACTIONS", "CPG_ENV_ID", "CPG_OFFSETS", "ENV_ID", "SwimConfig", "SwimEnv", "SwimVectorEnv"]

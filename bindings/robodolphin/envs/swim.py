@@ -49,9 +49,16 @@ from .. import _core
 from .. import config as _config
 from .. import schema as _schema
 
-# The action spaces: joint torques today; CPG drive inputs (frequency, amplitude, offsets) are the
-# next (issue #21), added here by name with their own space and mapping to torques.
-ACTIONS = ("torque",)
+# The action spaces: the joint torques (N m), or the CPG's drive (docs/model.md §17 (the CPG action), §18): the
+# frequency ratio, the amplitude and the joint offsets (deg, one common or one per joint).
+ACTIONS = ("torque", "cpg")
+CPG_OFFSETS = ("common", "joint")
+
+# The CPG action's default Box: the frequency ratio rho (f = rho f_0, f_0 the fitted gait's), the
+# amplitude A (1 = the fitted wave's) and the offsets (deg); the fitted gait (1, 1, 0) inside.
+DEFAULT_FREQUENCY_RATIO_RANGE = (0.25, 2.0)
+DEFAULT_AMPLITUDE_RANGE = (0.0, 2.0)
+DEFAULT_OFFSET_RANGE_DEG = (-30.0, 30.0)
 
 # Default joint torque limit, N m: about 1.7 x the paper gait's largest steady joint torque amplitude
 # (1.184 N m, the first joint's, docs/measured.md), so the prescribed gait's torques are reachable.
@@ -85,6 +92,19 @@ def _integer(name: str, value: Any, lo: int, hi: int) -> int:
     return int(value)
 
 
+def _range(name: str, value: Any, lo: float, hi: float, lo_open: bool = False) -> tuple[float, float]:
+    """A (low, high) pair, each in [lo, hi] ((lo, hi] with lo_open), low <= high."""
+    interval = f"{'(' if lo_open else '['}{lo:g}, {hi:g}]"
+    try:
+        a, b = value
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be (low, high), each in {interval}, got {value!r}") from None
+    a, b = _number(name, a, lo, hi, lo_open), _number(name, b, lo, hi, lo_open)
+    if a > b:
+        raise ValueError(f"{name} must have low <= high, got {value!r}")
+    return a, b
+
+
 class SwimConfig:
     """The checked settings of a swim environment, its robot, spaces and maps (shared by the
     single and the vector environment).
@@ -99,7 +119,10 @@ class SwimConfig:
         observe_alpha: Append the fluke's angle of attack (rad) to the observation.
         init_noise: Half-width of the uniform noise on the initial joint angles (rad) and joint
             rates (rad/s) at reset, in [0, 1]; 0 starts exactly at rest.
-        action: The action space, one of ``ACTIONS``.
+        action: The action space, one of ``ACTIONS``: ``"torque"`` (the joint torques, N m) or ``"cpg"``
+            (the CPG's drive, held over a step: frequency ratio, amplitude, offsets in deg; the chain
+            follows the CPG's output, docs/model.md §17 (the CPG action); torque_limit, the joint stops and
+            ``integrator="rk4"`` are the torque action's).
         rtol, atol: The integrator's tolerances, each in (0, 1); default the project's (sim.rtol, sim.atol).
         integrator: ``"dopri5"`` (the default: error control at rtol/atol, stall switches located) or
             ``"rk4"`` (classic RK4 in ``substeps`` equal steps per control step, the hard switch at every
@@ -110,6 +133,11 @@ class SwimConfig:
         c_stop: The stops' damping, N m s/rad, in [0, 10^6] (ramped in over the first 0.01 rad past
             the stop, so the torque is continuous; docs/model.md §17 (joint stops)).
         c_joint: Viscous damping at every joint, N m s/rad, in [0, 10^6].
+        cpg_offsets: ``action="cpg"``: ``"common"`` (one offset for every joint) or ``"joint"`` (one per joint).
+        frequency_ratio_range: ``action="cpg"``: the Box of the frequency ratio rho = f / f_0 (f_0 the
+            fitted gait's frequency), each bound in (0, 10] with rho f_0 <= 20 Hz.
+        amplitude_range: ``action="cpg"``: the Box of the amplitude (1 = the fitted wave's), in [0, 10].
+        offset_range_deg: ``action="cpg"``: the Box of each joint offset, deg, in [-90, 90].
     """
 
     def __init__(self, cfg: dict | None = None, *, dt: float = 0.04, episode_steps: int = 1000,
@@ -117,7 +145,10 @@ class SwimConfig:
                  observe_alpha: bool = False, init_noise: float = 0.01, action: str = "torque",
                  rtol: float | None = None, atol: float | None = None, integrator: str = "dopri5",
                  substeps: int = 16, joint_limit_deg: float = DEFAULT_JOINT_LIMIT_DEG,
-                 k_stop: float = DEFAULT_K_STOP, c_stop: float = DEFAULT_C_STOP, c_joint: float = 0.0):
+                 k_stop: float = DEFAULT_K_STOP, c_stop: float = DEFAULT_C_STOP, c_joint: float = 0.0,
+                 cpg_offsets: str = "common", frequency_ratio_range: Sequence[float] = DEFAULT_FREQUENCY_RATIO_RANGE,
+                 amplitude_range: Sequence[float] = DEFAULT_AMPLITUDE_RANGE,
+                 offset_range_deg: Sequence[float] = DEFAULT_OFFSET_RANGE_DEG):
         self.dt = _number("dt", dt, 0.0, 1.0, lo_open=True)
         self.episode_steps = _integer("episode_steps", episode_steps, 1, 10**7)
         self.w_energy = _number("w_energy", w_energy, 0.0, 1e6)
@@ -153,9 +184,33 @@ class SwimConfig:
         if lim.ndim != 1 or lim.size not in (1, self.joints):
             raise ValueError(f"torque_limit must be one number or {self.joints} (one per joint), N m")
         self.torque_limit = np.array([_number("torque_limit", v, 0.0, 1e4, lo_open=True) for v in lim]) * np.ones(self.joints)
-        self.action_space = spaces.Box(-self.torque_limit, self.torque_limit, dtype=np.float64)
         obs_size = 2 * self.links + 2 + int(self.observe_alpha)
+        if self.action == "cpg":
+            if integrator != "dopri5":
+                raise ValueError(f"integrator must be 'dopri5' with action='cpg' (rk4 is the torque action's), got {integrator!r}")
+            if cpg_offsets not in CPG_OFFSETS:
+                raise ValueError(f"cpg_offsets must be one of {', '.join(map(repr, CPG_OFFSETS))}, got {cpg_offsets!r}")
+            self.cpg_offsets = cpg_offsets
+            self.cpg = _config.cpg(self.cfg)  # its constants and start (gait.cpg_*); each action replaces its drive
+            self.base_frequency = _config.core_gait(_config.gait(self.cfg)).omega / (2 * math.pi)
+            ratio = _range("frequency_ratio_range", frequency_ratio_range, 0.0, min(10.0, 20.0 / self.base_frequency),
+                           lo_open=True)
+            amp = _range("amplitude_range", amplitude_range, 0.0, 10.0)
+            off = _range("offset_range_deg", offset_range_deg, -90.0, 90.0)
+            m = 1 if cpg_offsets == "common" else self.joints
+            low = np.array([ratio[0], amp[0]] + [off[0]] * m)
+            high = np.array([ratio[1], amp[1]] + [off[1]] * m)
+            self.action_space = spaces.Box(low, high, dtype=np.float64)
+            self.state_size = 6 + self.cpg.states
+            obs_size += 3 * self.joints
+        else:
+            self.action_space = spaces.Box(-self.torque_limit, self.torque_limit, dtype=np.float64)
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(obs_size,), dtype=np.float64)
+
+    def cpg_stepper_args(self) -> dict:
+        return dict(dt=self.dt, base_frequency=self.base_frequency, common_offset=self.cpg_offsets == "common",
+                    low=self.action_space.low.tolist(), high=self.action_space.high.tolist(),
+                    observe_alpha=self.observe_alpha, rtol=self.rtol, atol=self.atol)
 
     def stepper_args(self) -> dict:
         return dict(dt=self.dt, torque_limit=self.torque_limit.tolist(), rtol=self.rtol, atol=self.atol,
@@ -165,9 +220,16 @@ class SwimConfig:
 
     def initial_state(self, rng: np.random.Generator) -> np.ndarray:
         """Rest (docs/model.md §4.1) with uniform noise of half-width init_noise on the joint angles
-        theta_2..theta_N (rad) and joint rates (rad/s); the head at the origin, heading 0, still."""
+        theta_2..theta_N (rad) and joint rates (rad/s); the head at the origin, heading 0, still.
+        ``action="cpg"``: the head at rest and the CPG at its start state (gait.cpg_start) with the
+        noise on its phases (rad)."""
         n, nu = self.links, self.links + 2
         y = np.zeros(self.state_size)
+        if self.action == "cpg":  # the chain at rest, the CPG at its start state, noise on its phases (rad)
+            y[6:] = self.cpg.start_state(0.0)
+            if self.init_noise > 0:
+                y[6:6 + n - 1] += rng.uniform(-self.init_noise, self.init_noise, size=n - 1)
+            return y
         if self.init_noise > 0:
             y[3:nu] = rng.uniform(-self.init_noise, self.init_noise, size=n - 1)
             y[nu + 3:] = np.cumsum(rng.uniform(-self.init_noise, self.init_noise, size=n - 1))  # phi_k' = sum of theta'
@@ -209,10 +271,16 @@ class SwimEnv(gymnasium.Env):
         self.config = SwimConfig(cfg, **kwargs)
         self.action_space = self.config.action_space
         self.observation_space = self.config.observation_space
-        self._stepper = _core.TorqueStepper(self.config.robot, **self.config.stepper_args())
+        self._cpg = self.config.action == "cpg"
+        if self._cpg:
+            self._stepper = _core.CpgStepper(self.config.robot, self.config.cpg, **self.config.cpg_stepper_args())
+        else:
+            self._stepper = _core.TorqueStepper(self.config.robot, **self.config.stepper_args())
         self._steps = 0
 
     def _observation(self) -> np.ndarray:
+        if self._cpg:
+            return self._stepper.observation()
         alpha = self._stepper.alpha() if self.config.observe_alpha else None
         return self.config.observe(self._stepper.state, alpha)
 
@@ -223,18 +291,27 @@ class SwimEnv(gymnasium.Env):
         return self._observation(), {"x": 0.0}
 
     def step(self, action):
-        tau = np.asarray(action, dtype=np.float64).reshape(-1)
-        if tau.size != self.config.joints or not np.all(np.isfinite(tau)):
-            raise ValueError(f"action must be {self.config.joints} finite joint torques (N m), got {action!r}")
-        out = self._stepper.step(tau)
+        a = np.asarray(action, dtype=np.float64).reshape(-1)
+        if self._cpg:
+            if a.size != self.action_space.shape[0] or not np.all(np.isfinite(a)):
+                raise ValueError(f"action must be {self.action_space.shape[0]} finite numbers (frequency ratio, "
+                                 f"amplitude, offsets in deg), got {action!r}")
+            obs, out = self._stepper.step(a)
+        else:
+            if a.size != self.config.joints or not np.all(np.isfinite(a)):
+                raise ValueError(f"action must be {self.config.joints} finite joint torques (N m), got {action!r}")
+            out = self._stepper.step(a)
+            obs = None
         self._steps += 1
         truncated = self._steps >= self.config.episode_steps
-        state = self._stepper.state
-        info = {"x": float(state[0]), "forward_speed": out.dx / self.config.dt,
-                "mean_abs_power": out.abs_work / self.config.dt, "abs_work": out.abs_work,
+        dt = self.config.dt
+        info = {"x": float(self._stepper.state[0]), "forward_speed": out.dx / dt,
+                "mean_abs_power": out.abs_work / dt, "abs_work": out.abs_work,
                 "net_work": out.net_work, "stop_work": out.stop_work, "damping_work": out.damping_work,
                 "clipped": out.clipped}
+        if obs is None:
+            obs = self._observation()
         if not out.ok:
             info["failure"] = out.message
-            return self._observation(), 0.0, True, truncated, info
-        return self._observation(), float(self.config.reward(out.dx, out.abs_work)), False, truncated, info
+            return obs, 0.0, True, truncated, info
+        return obs, float(self.config.reward(out.dx, out.abs_work)), False, truncated, info

@@ -40,12 +40,19 @@ class SwimVectorEnv(VectorEnv):
         self.single_observation_space = self.config.observation_space
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
-        self._batch = _core.StepperBatch(self.config.robot, self.num_envs, **self.config.stepper_args())
+        self._cpg = self.config.action == "cpg"
+        if self._cpg:
+            self._batch = _core.CpgStepperBatch(self.config.robot, self.config.cpg, self.num_envs,
+                                                **self.config.cpg_stepper_args())
+        else:
+            self._batch = _core.StepperBatch(self.config.robot, self.num_envs, **self.config.stepper_args())
         self._rngs: list[np.random.Generator] = [seeding.np_random()[0] for _ in range(self.num_envs)]
         self._steps = np.zeros(self.num_envs, dtype=np.int64)
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
 
     def _observation(self) -> np.ndarray:
+        if self._cpg:
+            return self._batch.observations()
         alpha = self._batch.alpha() if self.config.observe_alpha else None
         return self.config.observe(self._batch.states(), alpha)
 
@@ -79,12 +86,15 @@ class SwimVectorEnv(VectorEnv):
         return self._observation(), info
 
     def step(self, actions):
-        B, J = self.num_envs, self.config.joints
+        B, J = self.num_envs, self.single_action_space.shape[0]
         tau = np.asarray(actions, dtype=np.float64)
+        what = "actions (frequency ratio, amplitude, offsets in deg)" if self._cpg else "joint torques (N m)"
         if tau.shape != (B, J) or not np.all(np.isfinite(tau)):
-            raise ValueError(f"actions must be ({B}, {J}) finite joint torques (N m), got shape {tau.shape}")
+            raise ValueError(f"actions must be ({B}, {J}) finite {what}, got shape {tau.shape}")
         resetting = self._autoreset.copy()
-        tau = np.where(resetting[:, None], 0.0, tau)
+        # A resetting lane's action is ignored: zero torques, or the CPG's own drive (inside the Box).
+        idle = self._idle_action()
+        tau = np.where(resetting[:, None], idle, tau)
         out = self._batch.step(tau, self.threads)
         self._steps += 1
         ok = out["ok"]
@@ -112,7 +122,15 @@ class SwimVectorEnv(VectorEnv):
             info["_" + k] = live.copy()
         info["_x"] = np.ones(B, dtype=bool)
         self._autoreset = terminations | truncations
+        if self._cpg and not resetting.any():
+            return out["obs"], rewards, terminations, truncations, info
         return self._observation(), rewards, terminations, truncations, info
+
+    def _idle_action(self) -> np.ndarray:
+        if not self._cpg:
+            return np.zeros(self.single_action_space.shape[0])
+        return np.clip(np.zeros(self.single_action_space.shape[0]), self.single_action_space.low,
+                       self.single_action_space.high)
 
 
 __all__ = ["SwimVectorEnv"]
