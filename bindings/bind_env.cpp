@@ -114,6 +114,7 @@ void bind_env(py::module_& m) {
                                return to_array(y, {s.state_size()});
                              },
                              "(q, u), 2 (N + 2) entries")
+      .def_property_readonly("x", [](const TorqueStepper& s) { return s.state()[0]; }, "the head's O1 x, m")
       .def("alpha", &TorqueStepper::alpha, "the fluke's angle of attack at the state, rad")
       .def("reset",
            [](TorqueStepper& s, const Array& y) {
@@ -127,7 +128,29 @@ void bind_env(py::module_& m) {
              py::gil_scoped_release release;
              return s.step(tv.data());
            },
-           py::arg("tau"), "one control step with tau (N m) held; a failed step leaves the state (StepInfo.ok)");
+           py::arg("tau"), "one control step with tau (N m) held; a failed step leaves the state (StepInfo.ok)")
+      .def("observation",
+           [](TorqueStepper& s, bool with_alpha) {
+             py::array_t<double> o(s.observation_size(with_alpha));
+             s.observation(o.mutable_data(), with_alpha);
+             return o;
+           },
+           py::arg("with_alpha") = false, "the swim environment's observation at the state (docs/envs.md)")
+      .def("step_observe",
+           [](TorqueStepper& s, const Array& tau, bool with_alpha) {
+             auto tv = vec(tau, s.joints(), "tau");
+             py::array_t<double> o(s.observation_size(with_alpha));
+             double* out = o.mutable_data();
+             StepInfo info;
+             {
+               py::gil_scoped_release release;
+               info = s.step(tv.data());
+               s.observation(out, with_alpha);
+             }
+             return py::make_tuple(o, info);
+           },
+           py::arg("tau"), py::arg("with_alpha") = false,
+           "step(tau) and the observation after it in one call: (observation, StepInfo)");
 
   py::class_<StepperBatch>(m, "StepperBatch", "B TorqueSteppers of one robot, stepped in one call on threads.")
       .def(py::init([](const Robot& robot, int lanes, double dt, const std::vector<double>& torque_limit, double rtol,
@@ -171,20 +194,34 @@ void bind_env(py::module_& m) {
            },
            "(lanes,): each lane's fluke angle of attack, rad")
       .def("step",
-           [](StepperBatch& b, const Array& tau, int threads) {
+           [](StepperBatch& b, const Array& tau, int threads, py::object observe) {
              const int B = b.lanes(), J = b.lane(0).joints();
              if (tau.ndim() != 2 || tau.shape(0) != B || tau.shape(1) != J)
                throw std::invalid_argument("tau must be (" + std::to_string(B) + ", " + std::to_string(J) +
                                            ") (lanes, joints), N m");
              std::vector<double> tv(tau.data(), tau.data() + tau.size());
              std::vector<StepInfo> info;
+             if (observe.is_none()) {
+               {
+                 py::gil_scoped_release release;
+                 b.step(tv.data(), info, threads);
+               }
+               return info_dict(info);
+             }
+             const bool with_alpha = observe.cast<bool>();
+             const int O = b.lane(0).observation_size(with_alpha);
+             py::array_t<double> obs({B, O});
+             double* o = obs.mutable_data();
              {
                py::gil_scoped_release release;
-               b.step(tv.data(), info, threads);
+               b.step(tv.data(), info, threads, o, with_alpha);
              }
-             return info_dict(info);
+             py::dict d = info_dict(info);
+             d["obs"] = obs;
+             return d;
            },
-           py::arg("tau"), py::arg("threads") = 1,
+           py::arg("tau"), py::arg("threads") = 1, py::arg("observe") = py::none(),
+           "observe: None, or whether the observations (key obs, (lanes, 2N + 2 (+ 1))) carry alpha; "
            "every lane one control step (tau (lanes, joints), N m; non-finite torques fail that lane); a dict of "
            "(lanes,) arrays ok, abs_work (J), net_work (J), stop_work (J), damping_work (J), dx (m), clipped, and messages");
 
@@ -215,6 +252,7 @@ void bind_env(py::module_& m) {
                              "the drive held: f, Hz")
       .def_property_readonly("amplitude", [](const CpgStepper& s) { return s.drive_cpg().drive().amplitude; })
       .def_property_readonly("offset", [](const CpgStepper& s) { return s.drive_cpg().drive().offset; }, "rad")
+      .def_property_readonly("x", [](const CpgStepper& s) { return s.state()[0]; }, "the head's O1 x, m")
       .def("alpha", &CpgStepper::alpha, "the fluke's angle of attack at the state, rad")
       .def("observation",
            [](CpgStepper& s) {

@@ -185,3 +185,29 @@ def test_bad_action_one_line():
         env.step(np.array([1.0, np.nan, 0.0]))
     with pytest.raises(ValueError, match="action must be 3 finite numbers"):
         env.step(np.ones(4))
+
+
+def test_random_drives_swim_without_failure():
+    """A new frequency makes the joint rates jump (the phase rate is 2 pi f): the fluke's branch is
+    picked afresh there, so 100 random drives from rest integrate without a failed step (before,
+    a sliding branch carried across such a jump drove the step size to underflow within 30 steps)."""
+    env = SwimEnv(action="cpg")
+    env.action_space.seed(0)
+    env.reset(seed=0)
+    for _ in range(100):
+        obs, r, term, trunc, info = env.step(env.action_space.sample())
+        assert not term, info.get("failure")
+        assert np.all(np.isfinite(obs))
+
+
+def test_cmaes_example_on_the_drive_beats_random():
+    """examples/swim_cmaes.py --action cpg, two generations on 1 s episodes: the best drive policy
+    earns more than random drives on the same episodes."""
+    import sys
+    sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parents[1] / "examples"))
+    try:
+        import swim_cmaes
+    finally:
+        sys.path.pop(0)
+    r = swim_cmaes.train(generations=2, seconds=1.0, popsize=4, action="cpg", verbose=False)
+    assert len(r["history"]) == 2 and r["best_return"] > r["random_return"]

@@ -6,8 +6,11 @@ spaces (seeded), unwrapped (the environment's own step; no TimeLimit/checker wra
 reset when they end.  Swimmer-v5's control step is frame_skip 4 x timestep 0.01 s = 0.04 s; Swim-v0
 runs at that dt, with its joint stops (the default, at +-100 deg as Swimmer-v5's joint ranges) and
 without.  Figures: environment steps per wall second and simulated seconds per wall second,
-and their ratio (target: Swim-v0 >= 3x per simulated second); then B = 8 environments: SwimVectorEnv
-(one C++ call per step, 1 and 2 threads) against SyncVectorEnv of 8 Swimmer-v5.
+and their ratio (target: Swim-v0 >= 3x per simulated second); the CPG action (action="cpg": random
+drives, and the fitted gait's drive held); where a step's time goes (the environment's step against
+its C++ stepper's call alone on the same actions: the difference is the Python layer); then B = 8
+environments: SwimVectorEnv (one C++ call per step, 1 and 2 threads) against SyncVectorEnv of 8
+Swimmer-v5.
 """
 
 from __future__ import annotations
@@ -71,6 +74,59 @@ def _profile(env, n: int) -> dict:
             "share_past_stop": float(np.mean(beyond)), "median_max_joint_rate_rad_s": float(np.median(rates))}
 
 
+def _fixed_loop(env, steps: int, action, seed: int = 0):
+    def go():
+        env.reset(seed=seed)
+        for _ in range(steps):
+            _, _, term, trunc, _ = env.step(action)
+            if term or trunc:
+                env.reset()
+    return go
+
+
+def _profile_cpg(env, n: int, action=None) -> dict:
+    """Integrator steps, RHS evaluations and failed steps per control step of the CPG action, over n
+    random drives (or the given one held)."""
+    env.action_space.seed(3)
+    env.reset(seed=0)
+    st = env._stepper
+    evals, isteps, failed = [], [], 0
+    for _ in range(n):
+        _, info = st.step(env.action_space.sample() if action is None else action)
+        evals.append(info.rhs_evals)
+        isteps.append(info.steps)
+        failed += not info.ok
+    return {"rhs_evals_per_step": float(np.mean(evals)), "integrator_steps_per_step": float(np.mean(isteps)),
+            "failed_steps": failed}
+
+
+def _split(env, steps: int, repeats: int, seed: int = 0) -> dict:
+    """Microseconds per step: the environment's step, its C++ stepper's call alone (the integration;
+    with the observation for the CPG stepper, whose step returns it), and their difference."""
+    env.action_space.seed(seed)
+    acts = [env.action_space.sample() for _ in range(steps)]
+    st = getattr(env, "_stepper", None)  # None: a peer (Swimmer-v5), its whole step only
+
+    def whole():
+        env.reset(seed=seed)
+        for a in acts:
+            _, _, term, trunc, _ = env.step(a)
+            if term or trunc:
+                env.reset()
+
+    def core():
+        env.reset(seed=seed)
+        for a in acts:
+            st.step(a)
+    whole()
+    w = median([timed(whole)[0] for _ in range(repeats)]) / steps
+    if st is None:
+        return {"env_step_us": 1e6 * w}
+    core()
+    c = median([timed(core)[0] for _ in range(repeats)]) / steps
+    return {"env_step_us": 1e6 * w, "core_step_us": 1e6 * c, "python_us": 1e6 * (w - c)}
+
+
 def _describe(r: dict) -> str:
     return (f"{r['steps_per_s']:.0f} steps/s, {r['sim_s_per_wall_s']:.0f} simulated s per wall s "
             f"({r['integrator_steps_per_step']:.1f} integrator steps, {r['rhs_evals_per_step']:.0f} RHS per control "
@@ -104,6 +160,30 @@ def run(S, quick: bool, nproc: int = 1) -> dict:
     figures = [[f"Swim-v0, 1 env (dopri5 rtol 1e-8, dt 0.04 s, joint stops at +-{ours.config.joint_limit_deg:g} deg)",
                 _describe(out["swim"])],
                ["Swim-v0, 1 env, no joint stops (k_stop = c_stop = 0)", _describe(out["swim_no_stops"])]]
+    # The CPG action: random drives, and the fitted gait's drive (1, 1, 0) held.
+    cpg = SwimEnv(action="cpg")
+    go = _loop(cpg, steps)
+    go()
+    out["swim_cpg"] = _rate(go, steps, repeats, dt)
+    out["swim_cpg"].update(_profile_cpg(cpg, min(steps, 300)))
+    held = np.array([1.0, 1.0, 0.0])
+    go = _fixed_loop(cpg, steps, held)
+    go()
+    out["swim_cpg_fitted"] = _rate(go, steps, repeats, dt)
+    out["swim_cpg_fitted"].update(_profile_cpg(cpg, min(steps, 300), held))
+    for key, what in (("swim_cpg", "random drives"), ("swim_cpg_fitted", "the fitted gait's drive (1, 1, 0) held")):
+        r = out[key]
+        figures.append([f"Swim-v0 action=\"cpg\", 1 env, {what}",
+                        f"{r['steps_per_s']:.0f} steps/s, {r['sim_s_per_wall_s']:.0f} simulated s per wall s "
+                        f"({r['integrator_steps_per_step']:.1f} integrator steps, {r['rhs_evals_per_step']:.0f} RHS per "
+                        f"control step; {r['failed_steps']} failed steps)"])
+    # Where a step's time goes.
+    for key, env in (("split_torque", ours), ("split_cpg", cpg)):
+        out[key] = _split(env, min(steps, 500), repeats)
+        r = out[key]
+        figures.append([f"Swim-v0 step's time, {'torque' if key == 'split_torque' else 'cpg'} action (random actions)",
+                        f"{r['env_step_us']:.1f} us per step: the C++ stepper's call {r['core_step_us']:.1f} us, "
+                        f"the Python layer {r['python_us']:.1f} us"])
     loose = SwimEnv(rtol=1e-6, atol=1e-8)
     go = _loop(loose, steps)
     go()
@@ -189,6 +269,13 @@ def run(S, quick: bool, nproc: int = 1) -> dict:
                     f"rtol 1e-6: {out['swim_rtol_1e-6']['sim_s_per_wall_s'] / sw['sim_s_per_wall_s']:.2f}x, "
                     f"rk4 4 substeps: {out['swim_rk4_4']['sim_s_per_wall_s'] / sw['sim_s_per_wall_s']:.2f}x, "
                     f"16: {out['swim_rk4_16']['sim_s_per_wall_s'] / sw['sim_s_per_wall_s']:.2f}x)"])
+    figures.append(["Swim-v0 action=\"cpg\" / Swimmer-v5, simulated s per wall s",
+                    f"random drives {out['swim_cpg']['sim_s_per_wall_s'] / sw['sim_s_per_wall_s']:.2f}x, the fitted "
+                    f"gait's drive held {out['swim_cpg_fitted']['sim_s_per_wall_s'] / sw['sim_s_per_wall_s']:.2f}x"])
+    out["cpg_ratio_per_simulated_second"] = out["swim_cpg"]["sim_s_per_wall_s"] / sw["sim_s_per_wall_s"]
+    sw_split = _split(swimmer, min(steps, 500), repeats)
+    out["swimmer_step_us"] = sw_split["env_step_us"]
+    figures.append(["Swimmer-v5 step's time (random actions)", f"{sw_split['env_step_us']:.1f} us per step"])
     sync = gymnasium.vector.SyncVectorEnv([lambda: gymnasium.make("Swimmer-v5").unwrapped for _ in range(B)])
     go = _vec_loop(sync, max(steps // B, 10))
     go()

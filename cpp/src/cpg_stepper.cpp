@@ -171,6 +171,8 @@ StepInfo CpgStepper::step(const double* action) {
   const bool same = d.frequency == cur.frequency && d.amplitude == cur.amplitude && d.offset == cur.offset;
   std::shared_ptr<const Cpg> held0 = m.held;
   std::optional<FourierGait> gait0;
+  const hydro::Regime regime0 = m.sys.regime;
+  const int surface0 = m.sys.surface;
   if (!same) {
     try {
       m.held = m.base->with_drive(d);
@@ -181,10 +183,12 @@ StepInfo CpgStepper::step(const double* action) {
     }
     gait0.emplace(m.gait);
     m.gait = FourierGait::from_cpg(m.held);
+    // A new frequency changes the phase rates 2 pi f at once, so the joint rates and the fluke's
+    // velocity jump: its branch is picked afresh by the hard switch at the state, as at a run's start
+    // (the branch carried over may no longer hold there: a sliding motion off its surface).
+    if (d.frequency != cur.frequency) m.sys.regime = m.sys.regime_at(m.t, m.y.data());
   }
   const double x0 = m.y[0];
-  const hydro::Regime regime0 = m.sys.regime;
-  const int surface0 = m.sys.surface;
   m.saved = m.y;
   std::fill(m.y.begin() + m.n, m.y.end(), 0.0);
   std::string why;

@@ -174,6 +174,20 @@ double TorqueStepper::alpha() {
   return m.sys.dyn.alpha();
 }
 
+void TorqueStepper::observation(double* out, bool with_alpha) {
+  Impl& m = *impl_;
+  const int nu = m.nu;
+  const double* y = m.y.data();
+  const double c = std::cos(y[2]), s = std::sin(y[2]);
+  int k = 0;
+  for (int i = 2; i < nu; ++i) out[k++] = y[i];
+  out[k++] = c * y[nu] + s * y[nu + 1];
+  out[k++] = c * y[nu + 1] - s * y[nu];
+  out[k++] = y[nu + 2];
+  for (int j = 0; j < m.joints; ++j) out[k++] = y[nu + 3 + j] - y[nu + 2 + j];
+  if (with_alpha) out[k++] = alpha();
+}
+
 int TorqueStepper::branch() {
   Impl& m = *impl_;
   hydro::Regime r = m.sys.regime;
@@ -284,11 +298,18 @@ StepperBatch::StepperBatch(const Robot& robot, const StepperOptions& options, in
 }
 
 void StepperBatch::step(const double* tau, std::vector<StepInfo>& info, int threads) {
-  const int B = lanes(), J = lanes_.front().joints();
+  step(tau, info, threads, nullptr, false);
+}
+
+void StepperBatch::step(const double* tau, std::vector<StepInfo>& info, int threads, double* obs, bool with_alpha) {
+  const int B = lanes(), J = lanes_.front().joints(), O = lanes_.front().observation_size(with_alpha);
   info.assign(B, StepInfo{});
   // Contiguous lanes per thread; each lane's step depends on that lane alone.
   for_lanes(B, threads, [&](int first, int end) {
-    for (int i = first; i < end; ++i) info[i] = lanes_[i].step(tau + static_cast<std::size_t>(i) * J);
+    for (int i = first; i < end; ++i) {
+      info[i] = lanes_[i].step(tau + static_cast<std::size_t>(i) * J);
+      if (obs) lanes_[i].observation(obs + static_cast<std::size_t>(i) * O, with_alpha);
+    }
   });
 }
 

@@ -30,6 +30,12 @@ whose integration fails (non-finite state, step-size underflow, chattering; ``in
 says which, with the time reached; the observation is then the last good state and r = 0).
 Truncation: after ``episode_steps`` steps.
 
+CPG action (``action="cpg"``; docs/model.md §17 (the CPG action)): the action is the CPG's drive
+(frequency ratio, amplitude, joint offsets in deg: one common or one per joint), held over the step;
+the chain follows the CPG's output, the CPG's states integrated with it (_core.CpgStepper), and the
+observation adds cos and sin of each oscillator's phase and its amplitude (3 (N - 1) entries).  The
+observation is computed in C++ with the step for both actions.
+
 Joint stops (on by default, at +-100 deg as Swimmer-v5's joint ranges): a one-sided spring-damper
 beyond +-joint_limit_deg adds its torque to the actuator's, and optional viscous joint damping c_joint
 (docs/model.md §17 (joint stops) has the formula).
@@ -281,8 +287,7 @@ class SwimEnv(gymnasium.Env):
     def _observation(self) -> np.ndarray:
         if self._cpg:
             return self._stepper.observation()
-        alpha = self._stepper.alpha() if self.config.observe_alpha else None
-        return self.config.observe(self._stepper.state, alpha)
+        return self._stepper.observation(self.config.observe_alpha)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -291,26 +296,26 @@ class SwimEnv(gymnasium.Env):
         return self._observation(), {"x": 0.0}
 
     def step(self, action):
+        # One C++ call does the step and the observation after it (the GIL released); it refuses an
+        # action of the wrong size or not finite before any work (ValueError), said here in its terms.
         a = np.asarray(action, dtype=np.float64).reshape(-1)
-        if self._cpg:
-            if a.size != self.action_space.shape[0] or not np.all(np.isfinite(a)):
+        try:
+            if self._cpg:
+                obs, out = self._stepper.step(a)
+            else:
+                obs, out = self._stepper.step_observe(a, self.config.observe_alpha)
+        except ValueError:
+            if self._cpg:
                 raise ValueError(f"action must be {self.action_space.shape[0]} finite numbers (frequency ratio, "
-                                 f"amplitude, offsets in deg), got {action!r}")
-            obs, out = self._stepper.step(a)
-        else:
-            if a.size != self.config.joints or not np.all(np.isfinite(a)):
-                raise ValueError(f"action must be {self.config.joints} finite joint torques (N m), got {action!r}")
-            out = self._stepper.step(a)
-            obs = None
+                                 f"amplitude, offsets in deg), got {action!r}") from None
+            raise ValueError(f"action must be {self.config.joints} finite joint torques (N m), got {action!r}") from None
         self._steps += 1
         truncated = self._steps >= self.config.episode_steps
         dt = self.config.dt
-        info = {"x": float(self._stepper.state[0]), "forward_speed": out.dx / dt,
+        info = {"x": self._stepper.x, "forward_speed": out.dx / dt,
                 "mean_abs_power": out.abs_work / dt, "abs_work": out.abs_work,
                 "net_work": out.net_work, "stop_work": out.stop_work, "damping_work": out.damping_work,
                 "clipped": out.clipped}
-        if obs is None:
-            obs = self._observation()
         if not out.ok:
             info["failure"] = out.message
             return obs, 0.0, True, truncated, info

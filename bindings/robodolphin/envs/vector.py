@@ -56,6 +56,11 @@ class SwimVectorEnv(VectorEnv):
         alpha = self._batch.alpha() if self.config.observe_alpha else None
         return self.config.observe(self._batch.states(), alpha)
 
+    def _step_batch(self, actions: np.ndarray) -> dict:
+        if self._cpg:
+            return self._batch.step(actions, self.threads)
+        return self._batch.step(actions, self.threads, observe=self.config.observe_alpha)
+
     def _reset_lane(self, i: int) -> None:
         self._batch.reset(i, self.config.initial_state(self._rngs[i]))
         self._steps[i] = 0
@@ -95,7 +100,7 @@ class SwimVectorEnv(VectorEnv):
         # A resetting lane's action is ignored: zero torques, or the CPG's own drive (inside the Box).
         idle = self._idle_action()
         tau = np.where(resetting[:, None], idle, tau)
-        out = self._batch.step(tau, self.threads)
+        out = self._step_batch(tau)  # the observations after the step with it, in C++
         self._steps += 1
         ok = out["ok"]
         dt = self.config.dt
@@ -122,7 +127,7 @@ class SwimVectorEnv(VectorEnv):
             info["_" + k] = live.copy()
         info["_x"] = np.ones(B, dtype=bool)
         self._autoreset = terminations | truncations
-        if self._cpg and not resetting.any():
+        if not resetting.any():
             return out["obs"], rewards, terminations, truncations, info
         return self._observation(), rewards, terminations, truncations, info
 

@@ -81,6 +81,11 @@ class TorqueStepper {
   // The fluke's angle of attack at the state (rad), and its branch there (0 lift, 1 plate, 2 sliding).
   double alpha();
   int branch();
+  // The swim environment's observation at the state (docs/envs.md): theta_1, the joint angles, the
+  // head's velocity along and across its axis, phi_1', the joint rates (2N + 2 entries), and alpha
+  // after them with with_alpha.
+  int observation_size(bool with_alpha) const { return 2 * (joints() + 1) + 2 + int(with_alpha); }
+  void observation(double* out, bool with_alpha);
 
  private:
   struct Impl;
@@ -97,6 +102,8 @@ class StepperBatch {
   // [1, 256] (0: std::thread::hardware_concurrency), never more than the lanes; each lane runs
   // on one thread from start to end, so the numbers are the same for any count.
   void step(const double* tau, std::vector<StepInfo>& info, int threads);
+  // The same, each lane's observation (lanes x observation_size(with_alpha)) left in obs after its step.
+  void step(const double* tau, std::vector<StepInfo>& info, int threads, double* obs, bool with_alpha);
 
  private:
   std::vector<TorqueStepper> lanes_;
