@@ -15,6 +15,8 @@ Swimmer-v5.
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from common import median, timed
@@ -100,31 +102,41 @@ def _profile_cpg(env, n: int, action=None) -> dict:
             "failed_steps": failed}
 
 
-def _split(env, steps: int, repeats: int, seed: int = 0) -> dict:
+def _split(env, twin, steps: int, seed: int = 0) -> dict:
     """Microseconds per step: the environment's step, its C++ stepper's call alone (the integration;
-    with the observation for the CPG stepper, whose step returns it), and their difference."""
+    the CPG stepper's call returns the observation too), and their difference, the Python layer.
+    Interleaved: env and its twin (the same settings and seed, so the same states) take each action
+    in turn, one by its env.step, the other by its stepper's call, and the medians over the steps
+    are of pairs measured under the same load.  twin None: a peer (Swimmer-v5), its step only."""
     env.action_space.seed(seed)
     acts = [env.action_space.sample() for _ in range(steps)]
-    st = getattr(env, "_stepper", None)  # None: a peer (Swimmer-v5), its whole step only
-
-    def whole():
-        env.reset(seed=seed)
+    env.reset(seed=seed)
+    clock = time.perf_counter
+    if twin is None:
+        w = []
         for a in acts:
+            t0 = clock()
             _, _, term, trunc, _ = env.step(a)
+            w.append(clock() - t0)
             if term or trunc:
                 env.reset()
-
-    def core():
-        env.reset(seed=seed)
-        for a in acts:
-            st.step(a)
-    whole()
-    w = median([timed(whole)[0] for _ in range(repeats)]) / steps
-    if st is None:
-        return {"env_step_us": 1e6 * w}
-    core()
-    c = median([timed(core)[0] for _ in range(repeats)]) / steps
-    return {"env_step_us": 1e6 * w, "core_step_us": 1e6 * c, "python_us": 1e6 * (w - c)}
+        return {"env_step_us": 1e6 * median(w)}
+    twin.reset(seed=seed)
+    st = twin._stepper
+    w, c, d = [], [], []
+    for a in acts:
+        t0 = clock()
+        _, _, term, trunc, _ = env.step(a)
+        t1 = clock()
+        st.step(a)
+        t2 = clock()
+        w.append(t1 - t0)
+        c.append(t2 - t1)
+        d.append((t1 - t0) - (t2 - t1))
+        if term or trunc:
+            break
+    return {"env_step_us": 1e6 * median(w), "core_step_us": 1e6 * median(c), "python_us": 1e6 * median(d),
+            "steps": len(w)}
 
 
 def _describe(r: dict) -> str:
@@ -178,12 +190,12 @@ def run(S, quick: bool, nproc: int = 1) -> dict:
                         f"({r['integrator_steps_per_step']:.1f} integrator steps, {r['rhs_evals_per_step']:.0f} RHS per "
                         f"control step; {r['failed_steps']} failed steps)"])
     # Where a step's time goes.
-    for key, env in (("split_torque", ours), ("split_cpg", cpg)):
-        out[key] = _split(env, min(steps, 500), repeats)
+    for key, kw in (("split_torque", {}), ("split_cpg", {"action": "cpg"})):
+        out[key] = _split(SwimEnv(**kw), SwimEnv(**kw), min(steps, 500))
         r = out[key]
         figures.append([f"Swim-v0 step's time, {'torque' if key == 'split_torque' else 'cpg'} action (random actions)",
                         f"{r['env_step_us']:.1f} us per step: the C++ stepper's call {r['core_step_us']:.1f} us, "
-                        f"the Python layer {r['python_us']:.1f} us"])
+                        f"the Python layer {r['python_us']:.1f} us (medians over {r['steps']} interleaved steps)"])
     loose = SwimEnv(rtol=1e-6, atol=1e-8)
     go = _loop(loose, steps)
     go()
@@ -273,7 +285,7 @@ def run(S, quick: bool, nproc: int = 1) -> dict:
                     f"random drives {out['swim_cpg']['sim_s_per_wall_s'] / sw['sim_s_per_wall_s']:.2f}x, the fitted "
                     f"gait's drive held {out['swim_cpg_fitted']['sim_s_per_wall_s'] / sw['sim_s_per_wall_s']:.2f}x"])
     out["cpg_ratio_per_simulated_second"] = out["swim_cpg"]["sim_s_per_wall_s"] / sw["sim_s_per_wall_s"]
-    sw_split = _split(swimmer, min(steps, 500), repeats)
+    sw_split = _split(swimmer, None, min(steps, 500))
     out["swimmer_step_us"] = sw_split["env_step_us"]
     figures.append(["Swimmer-v5 step's time (random actions)", f"{sw_split['env_step_us']:.1f} us per step"])
     sync = gymnasium.vector.SyncVectorEnv([lambda: gymnasium.make("Swimmer-v5").unwrapped for _ in range(B)])
