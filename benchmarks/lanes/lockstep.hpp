@@ -7,7 +7,8 @@
 //
 // A prototype for the measurement, not the core's driver: Boost.Odeint's controller law and error
 // norm (max |err| / (atol + rtol (|y| + h |y'|))), and its dense output (the 4th-order continuous
-// extension), but bisection for the crossing, no graze check, no sliding.
+// extension), but Illinois regula falsi for the crossing
+// (the core: Brent), no graze check, no sliding.
 
 // The fluke's switching functions of docs/model.md §6 (Fluke::switching_functions): g0 = v_perp cos
 // a_s - v_par sin a_s, g1 = v_perp cos a_s + v_par sin a_s, g2 = v_perp.
@@ -179,14 +180,35 @@ struct Lockstep {
         any = any || target[l] != regime[l];
       }
       if (any) {
-        // bisection on the dense output, every switching lane at once (a time per lane)
+        // Illinois regula falsi on the dense output, every switching lane at once (a time per lane):
+        // a on the old branch's side, b past the crossing; the surface is the lane's crossed one.
         T a = T{} + t, b = T{} + (t + h);
+        double fa[W], fb[W];
+        int surf[W], side[W];
+        for (int l = 0; l < W; ++l) {
+          side[l] = 0;
+          surf[l] = 0;
+          if (target[l] == regime[l]) { fa[l] = -1.0; fb[l] = 1.0; continue; }
+          const int r = regime[l], q = target[l];
+          surf[l] = (r == 0) ? (q == 1 ? 0 : 1) : (r == 1) ? (q == 0 ? 0 : 2) : (q == 0 ? 1 : 2);
+          fa[l] = go[l][surf[l]];
+          fb[l] = lane(gnew[surf[l]], l);
+        }
+        const double tol = 1e-13 * (1.0 + std::fabs(t + h));
         for (int it = 0; it < 60; ++it) {
           double width = 0.0;
           for (int l = 0; l < W; ++l)
             if (target[l] != regime[l]) width = std::max(width, lane(b, l) - lane(a, l));
-          if (width <= 1e-13 * (1.0 + std::fabs(t + h))) break;
-          const T m = 0.5 * (a + b);
+          if (width <= tol) break;
+          T m = 0.5 * (a + b);
+          for (int l = 0; l < W; ++l) {
+            if (target[l] == regime[l]) continue;
+            const double al = lane(a, l), bl = lane(b, l);
+            if (bl - al <= tol) { set_lane(m, l, bl); continue; }
+            double ml = bl - fb[l] * (bl - al) / (fb[l] - fa[l]);
+            if (!(ml > al && ml < bl)) ml = 0.5 * (al + bl);
+            set_lane(m, l, ml);
+          }
           T ym[6], gm[3];
           if constexpr (W == 1) {
             dense(t, h, y, ks, double(m), ym);
@@ -197,10 +219,19 @@ struct Lockstep {
           }
           ++st.locate_evals;
           for (int l = 0; l < W; ++l) {
-            if (target[l] == regime[l]) continue;
-            const double gmv[3] = {lane(gm[0], l), lane(gm[1], l), lane(gm[2], l)};
-            if (next_regime(regime[l], go[l], gmv) != regime[l]) set_lane(b, l, lane(m, l));
-            else set_lane(a, l, lane(m, l));
+            if (target[l] == regime[l] || lane(b, l) - lane(a, l) <= tol) continue;
+            const double fm = lane(gm[surf[l]], l);
+            if (fm == 0.0 || (fm > 0) == (fb[l] > 0)) {
+              set_lane(b, l, lane(m, l));
+              fb[l] = fm;
+              if (side[l] == 1) fa[l] *= 0.5;
+              side[l] = 1;
+            } else {
+              set_lane(a, l, lane(m, l));
+              fa[l] = fm;
+              if (side[l] == -1) fb[l] *= 0.5;
+              side[l] = -1;
+            }
           }
         }
         for (int l = 0; l < W; ++l)
