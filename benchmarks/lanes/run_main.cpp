@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
   const int reps = argc > 4 ? std::atoi(argv[4]) : 3;
   if (points < W || points % W != 0 || points > 4096 || !(periods > 0 && periods <= 1000) || reps < 1 || reps > 50) {
     std::fprintf(stderr, "run: points must be a multiple of %d in [%d, 4096], periods in (0, 1000], repeats in [1, 50]\n",
-                 W, W, reps);
+                 W, W);
     return 2;
   }
   const double rtol = 1e-8, atol = 1e-10;
