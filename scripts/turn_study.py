@@ -90,7 +90,7 @@ def main(argv=None) -> int:
                          "turn_radius_m": best["turn_radius_m"],
                          "turn_radius_body_lengths": best["turn_radius_body_lengths"],
                          "steady_speed": best["steady_speed"],
-                         "torque_amplitude": [best[f"tau{k}_amplitude"] for k in range(1, 5)],
+                         "torque_amplitude_steady": [best[f"tau{k}_amplitude"] for k in range(1, 5)],
                          "evaluations": opt["evaluations"], "feasible_evaluations": opt["feasible_evaluations"],
                          "wall_s": opt_s},
         "dolphins": DOLPHIN, "body_length_m": float(sum(cfg["robot"]["length"])),
