@@ -283,11 +283,17 @@ void bind_results(py::module_& m) {
       .member("fluke_thrust", &SpatialSteadyResult::fluke_thrust)
       .member("strouhal", &SpatialSteadyResult::strouhal)
       .member("froude_efficiency", &SpatialSteadyResult::froude_efficiency)
+      .member("monodromy", &SpatialSteadyResult::monodromy)
+      .member("floquet_modulus", &SpatialSteadyResult::floquet_modulus)
+      .member("floquet_angle", &SpatialSteadyResult::floquet_angle)
+      .member("floquet_max_modulus", &SpatialSteadyResult::floquet_max_modulus)
+      .member("stability", &SpatialSteadyResult::stability)
       .member("residual", &SpatialSteadyResult::residual)
       .member("jacobian", &SpatialSteadyResult::jacobian)
       .member("iterations", &SpatialSteadyResult::iterations)
       .member("periods_integrated", &SpatialSteadyResult::periods_integrated)
       .member("rhs_evals", &SpatialSteadyResult::rhs_evals)
+      .member("floquet_rhs_evals", &SpatialSteadyResult::floquet_rhs_evals)
       .member("merit_rhs_evals", &SpatialSteadyResult::merit_rhs_evals)
       .finish(true);
 

@@ -120,3 +120,69 @@ def test_mirrored_yaw_biases_give_the_same_figures_and_no_lateral_input_no_later
     assert abs(sym.heading_change) < 1e-12 and abs(sym.fluke_force[2]) < 1e-12 * abs(sym.fluke_force[0])
     for name in FIGURES:
         assert math.isfinite(getattr(sym, name)), name
+
+
+def test_cvode_gives_the_dense_figures_from_its_samples(turns):
+    """Without dense output (CVODE) the figures come from samples_per_period samples of the cycle by the trapezoid
+    rule, the fluke's force from its own record.  On a smooth periodic integrand the rule is spectrally accurate;
+    here its error is O(h^2) from the kinks (the stall switches, max(p, 0)): 1.6e-3 at the default 100 samples,
+    a quarter of that at 200 (checked), so 3e-3 bounds it.  The tip's diameter from K samples is short by at most
+    (pi / K)^2 / 4 (2.5e-4 at 100)."""
+    cfg, robot, g, st = turns[1]
+    cv = _core.steady_state(robot, g, guess=list(st.z), integrator="cvode")
+    assert cv.status != "failed", cv.message
+    for name in FIGURES:
+        assert math.isfinite(getattr(cv, name)), name
+    names = ("mean_positive_power", "mean_absolute_power", "fluke_thrust", "froude_efficiency")
+    for name in names:
+        assert getattr(cv, name) == pytest.approx(getattr(st, name), rel=3e-3), name
+    np.testing.assert_allclose(cv.fluke_force, st.fluke_force, rtol=0, atol=3e-3 * np.linalg.norm(st.fluke_force))
+    assert st.tip_excursion * (1 - 2.5e-4) <= cv.tip_excursion <= st.tip_excursion * (1 + 1e-6)
+    assert cv.strouhal == pytest.approx(st.strouhal, rel=2.5e-4)
+    fine = _core.steady_state(robot, g, guess=list(st.z), integrator="cvode", samples_per_period=200)
+    for name in names:  # O(h^2): half the step, about a quarter of the error
+        assert abs(getattr(fine, name) / getattr(st, name) - 1) < 0.4 * abs(getattr(cv, name) / getattr(st, name) - 1)
+
+
+def test_a_spatial_run_reports_its_last_periods_figures_along_its_own_direction(turns):
+    """A run of one period from the cycle's state: its last period is the cycle, its own direction the cycle's, so
+    its figures are the steady solve's (dense output: to the two runs' tolerances; the tip from 400 samples: short
+    by at most (pi / 400)^2 / 4 = 1.5e-5).  Without dense output, from the samples; too few samples: no tip."""
+    cfg, robot, g, st = turns[1]
+    run = rd.simulate(cfg, robot=robot, periods=1, samples_per_period=400, y0=list(st.y0)).summary
+    for name in ("mean_positive_power", "mean_absolute_power"):
+        assert run[name] == pytest.approx(getattr(st, name), rel=2e-4), name  # the kinks' Simpson error (above)
+    assert run["fluke_thrust"] == pytest.approx(st.fluke_thrust, rel=1e-5)
+    assert run["tip_excursion"] == pytest.approx(st.tip_excursion, rel=3e-5)
+    cv = _core.simulate(robot, g, periods=1, samples_per_period=100, y0=list(st.y0), integrator="cvode")
+    for name in ("mean_positive_power", "mean_absolute_power", "fluke_thrust"):
+        assert getattr(cv, name) == pytest.approx(getattr(st, name), rel=3e-3), name  # as above
+    few = _core.simulate(robot, g, periods=1, samples_per_period=8, y0=list(st.y0))
+    assert math.isnan(few.tip_excursion) and few.fluke_thrust == pytest.approx(st.fluke_thrust, rel=1e-5)
+
+
+def test_the_quotient_maps_floquet_multipliers():
+    """Reduction: a pitch-only chain in its plane has the planar chain's four multipliers (§8.1) among its eight,
+    the other four out of the plane.  One of those is a pair of modulus 1.005: the straight swim is weakly unstable
+    in roll and yaw, and a direct run says so: a small roll grows by that factor per period."""
+    planar_cfg = rd.load_config()
+    spatial = rd.config_robot(spatial_cfg(("pitch",) * 3))
+    g = config.core_gait(config.base_gait(planar_cfg))
+    st = _core.steady_state(spatial, g, guess=list(_core.simulate(spatial, g, periods=30, samples_per_period=1).y_end),
+                            floquet=True)
+    pl = _core.steady_state(rd.config_robot(planar_cfg), g, floquet=True)
+    lam = np.array(st.floquet_modulus) * np.exp(1j * np.array(st.floquet_angle))
+    assert len(lam) == 8 and st.floquet_rhs_evals > 0
+    for m, a in zip(pl.floquet_modulus, pl.floquet_angle):  # to the differences' resolution, 1e-6
+        assert np.min(np.abs(lam - m * np.exp(1j * a))) < 1e-6
+    assert st.stability == "unstable" and 1.003 < st.floquet_max_modulus < 1.007
+    # The growth of a roll of 1e-6 rad, from the envelope of the out-of-plane coordinates over 200 periods: the
+    # other out-of-plane pair (modulus 0.995) beats with it, so the rate is read over windows of 50 periods.
+    z = np.array(st.z)
+    z[1] += 1e-6
+    run = _core.simulate(spatial, g, periods=200, samples_per_period=1, y0=_core.spatial_state(list(z)))
+    q, u = np.asarray(run.q), np.asarray(run.u)
+    zs = np.array([_core.spatial_quotient([*q[k, :7], *u[k, :6]]) for k in range(len(q))])
+    out = np.abs(zs[:, [1, 4, 5, 6]] - z[[1, 4, 5, 6]])
+    env = [out[k * 50:(k + 1) * 50].max() for k in range(4)]
+    assert (env[3] / env[0]) ** (1 / 150) == pytest.approx(st.floquet_max_modulus, abs=1e-3)

@@ -15,6 +15,9 @@ from robodolphin import sweep as rsweep
 from robodolphin.writers import clean
 
 
+SPATIAL_PERIODS = 60  # the default run from rest
+
+
 def _kinds(warnings):
     return {w.split(":")[0] for w in warnings}
 
@@ -136,6 +139,9 @@ def test_cli_prints_the_warnings_on_stderr_and_in_the_json(tmp_path):
     assert p.returncode == 0, p.stderr
     s = json.loads(p.stdout)
     assert any("not settled" in w for w in s["warnings"]) and "warning: " in p.stderr
+    # Without --floquet the sweep says that it did not check the cycles' stability (not a warning: a note).
+    assert s["stability_note"].startswith("stability not checked: 6 of the 6 steady cycles")
+    assert s["stability_note"] in p.stdout or s["stability_note"] not in " ".join(s["warnings"])
     header = (tmp_path / "s" / "sweep.csv").read_text().splitlines()[0].split(",")
     assert header[-1] == "warnings"
     import xarray
@@ -152,6 +158,59 @@ def test_optimize_and_pareto_flag_an_optimum_on_the_grids_edge():
                for w in s["warnings"]), s["warnings"]
     s = run_json(["pareto", *grid])
     assert any("boundary" in w and "psi_deg = 0 is the grid's smallest psi_deg" in w for w in s["warnings"])
+
+
+# --- spatial robots: the same warnings -----------------------------------------------------------------------------
+
+def _spatial(axes, overrides=()):
+    cfg = robots.config_like(None, len(axes) + 1, axes=axes)
+    config.apply_overrides(cfg, list(overrides))
+    config.validate(cfg)
+    return cfg
+
+
+MERIT = ("mean_positive_power_w", "mean_absolute_power_w", "tip_excursion_m", "fluke_thrust_n", "strouhal",
+         "froude_efficiency", "floquet_max_modulus")
+
+
+@pytest.mark.parametrize("axes", [("pitch", "pitch", "pitch"), ("pitch", "yaw", "pitch")])
+def test_the_default_spatial_robots_carry_every_figure_and_only_the_true_warnings(axes):
+    """The paper robot's spatial chains at (1, 0) over the default 60 periods: every figure of merit, and none of
+    the plausibility warnings.  Their straight swim is weakly unstable out of its plane (a roll-yaw pair of
+    multipliers of modulus 1.005 and 1.003, test_spatial_merit.py checks it against a run), which the point says;
+    the yaw + pitch chain is also 0.69 of its steady speed after 60 periods (its slowest in-plane multiplier,
+    0.997, sets the approach), which it says too."""
+    s = study.study_point(_spatial(axes), 1.0, 0.0, periods=SPATIAL_PERIODS)["summary"]
+    for k in MERIT:
+        assert math.isfinite(s[k]), k
+    expected = {"unstable gait"} | ({"not settled"} if "yaw" in axes else set())
+    assert _kinds(s["warnings"]) == expected, s["warnings"]
+    assert s["stability"] == "unstable" and 1 < s["floquet_max_modulus"] < 1.006
+
+
+def test_an_implausible_spatial_gait_is_flagged_with_its_evidence():
+    # 20 Hz on the pitch-only spatial chain, as on the planar robot: kW of joint power, a fast tip, an unstable cycle.
+    s = study.study_point(_spatial(("pitch",) * 3, ["wave.f=20"]), 1.0, 0.0, periods=10)["summary"]
+    kinds = _kinds(s["warnings"])
+    assert {"implausible power", "implausible tip speed", "unstable gait"} <= kinds, s["warnings"]
+    assert s["stability"] == "unstable" and s["floquet_max_modulus"] > 1
+
+
+def test_a_spatial_grid_flags_its_boundary_its_jumps_and_its_unchecked_stability():
+    cfg = _spatial(("pitch", "yaw", "pitch"))
+    axes = [rd.vary.Axis("gait.k_amp", (1.0,)), rd.vary.Axis("gait.psi_deg", (0.0, 50.0, 100.0))]
+    settings = rsweep.settings_from_config(cfg, "steady", both=False)
+    rows = rsweep.run_sweep(cfg, rd.vary.grid(axes), settings, progress=False)
+    assert all(r["status"] in ("newton", "integration") for r in rows) and all(r["warnings"] == "" for r in rows)
+    ws = evidence.grid_warnings(rows, rsweep.FLUKE_KEYS, "steady", evidence.limits(cfg))
+    assert any("boundary" in w and "psi_deg = 0 is the grid's smallest psi_deg" in w for w in ws), ws
+    assert any(w.startswith("steep change between (k_amp = 1, psi_deg = 0) and (k_amp = 1, psi_deg = 50)")
+               for w in ws), ws
+    assert evidence.stability_note(rows).startswith("stability not checked: 3 of the 3")
+    # optimize's refinement of it: the refined optimum stays on the edge psi = 0, and is flagged.
+    opt = rsweep.optimize(cfg, rows, "steady", study.bounds([1.0], [0.0, 50.0, 100.0]), settings, max_evals=3)
+    [w] = evidence.boundary_warning(opt["row"], rows, rsweep.FLUKE_KEYS, "the refined optimum")
+    assert "psi_deg = 0 is the grid's smallest" in w
 
 
 # --- one meaning per name -----------------------------------------------------------------------------------------

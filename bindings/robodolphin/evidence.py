@@ -279,6 +279,19 @@ def row_warnings(rows: Sequence[dict]) -> list[str]:
     return [(f"{len(ws)} points: {ws[0]}" if len(ws) > 1 else ws[0]) for ws in kinds.values()]
 
 
+def stability_note(rows: Sequence[dict]) -> str | None:
+    """What a grid says of its cycles' stability when their Floquet multipliers were not computed (sweep without
+    ``--floquet``): a note naming how many cycles went unchecked, or None when every cycle has its verdict (or
+    there is no cycle).  Without the multipliers no row can carry an "unstable gait" warning (§8.3)."""
+    cycles = [r for r in rows if r.get("status") in _point.CONVERGED]
+    unchecked = sum(1 for r in cycles if not r.get("stability"))
+    if not unchecked:
+        return None
+    return (f"stability not checked: {unchecked} of the {len(cycles)} steady cycles have no Floquet multipliers "
+            "(sweep --floquet computes them, docs/model.md §8.1), so an unstable cycle carries no 'unstable gait' "
+            "warning here")
+
+
 def emit(warnings: Sequence[str], stream=None) -> None:
     """Print each warning on stderr, one line each."""
     stream = sys.stderr if stream is None else stream

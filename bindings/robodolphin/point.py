@@ -19,6 +19,7 @@ import functools
 import json
 import math
 from dataclasses import dataclass
+from types import SimpleNamespace
 from typing import Any, Callable, Sequence
 
 from . import _core
@@ -385,6 +386,13 @@ def row(rec, total_mass: float, joints: int, point: tuple[float, float] | None =
     if point is not None:
         out["k_amp"], out["psi_deg"] = float(point[0]), float(point[1])
     return out
+
+
+def merit(steady) -> dict:
+    """The figures-of-merit columns (``mean_positive_power_w`` .. ``section_mean_speed``, Floquet's included) of a
+    steady result, planar or spatial, as a row carries them (NaN where it has none)."""
+    r = Reading(SimpleNamespace(steady=steady), math.nan)
+    return {c.name: c.value(r) for c in _MERIT}
 
 
 def torques(row: dict, joints: int | None = None) -> list[float]:

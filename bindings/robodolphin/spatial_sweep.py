@@ -126,7 +126,7 @@ def evaluate(robot: "_core.SpatialRobot", base_gait: "_core.FourierGait", k_amp:
     dense = _core_integrator(so.integrator).dense_output and so.dense_figures
     sim_kw = dict(rtol=so.rtol, atol=so.atol, integrator=so.integrator, periods=options.from_rest_periods,
                   samples_per_period=1 if dense else so.samples_per_period, record=False)
-    steady_kw = dict(rtol=sto.rtol, atol=sto.atol, tol=sto.tol, integrator=sto.integrator)
+    steady_kw = dict(rtol=sto.rtol, atol=sto.atol, tol=sto.tol, integrator=sto.integrator, floquet=sto.floquet)
 
     def stopped() -> bool:
         return stop is not None and stop.is_set()

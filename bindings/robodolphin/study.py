@@ -171,8 +171,9 @@ def _spatial_point(cfg, robot, g, res, k_amp: float, psi_deg: float, cycle_sampl
     """study_point of a spatial robot: the run from rest, then the steady swim on the quotient by heading and
     translation (docs/model.md §15.9), warm-started from the run's end (the C++ sweep runs planar robots only); the
     planar point's columns by the same names, plus the path's figures."""
+    # floquet: a study point carries its cycle's Floquet multipliers, as the planar one (docs/model.md §15.9).
     st = _spatial.steady_state(robot, _config.core_gait(g), guess=res.summary["y_end"],
-                               integrator=steady_integrator(cfg))
+                               integrator=steady_integrator(cfg), floquet=True)
     ok = st.status != "failed"
     cycle = simulate(cfg, robot=robot, gait=g, periods=1, samples_per_period=cycle_samples, y0=st.y0) if ok else None
     speed, power = (st.mean_speed, st.mean_power) if ok else (math.nan, math.nan)
@@ -187,7 +188,8 @@ def _spatial_point(cfg, robot, g, res, k_amp: float, psi_deg: float, cycle_sampl
         "settle_time_s": _spatial_settle(res, speed if ok else None),
         "last_period_speed_from_rest": (res.summary["period_mean_speed"][-1] if len(res.summary["period_mean_speed"])
                                         else math.nan),
-        "peak_alpha_deg": math.degrees(st.peak_alpha) if ok else math.nan, "status": st.status,
+        "peak_alpha_deg": math.degrees(st.peak_alpha) if ok else math.nan,
+        **point.merit(st), "status": st.status,
         "newton_iterations": st.iterations, "wall_time_s": res.summary["wall_time"], "error": "",
         "joint_axes": list(robot.joint_axes), "periods": res.summary["duration"] / res.summary["period"],
         "torque_amplitude_steady": [float(t) for t in torques],

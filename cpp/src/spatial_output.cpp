@@ -21,6 +21,8 @@ void record_sample(const SpatialDynamics& d, SimResult& r, std::vector<double>& 
     r.link_moment.insert(r.link_moment.end(), {m.x, m.y, m.z});
   }
   r.rotation.insert(r.rotation.end(), R.begin(), R.end());
+  const Vec3 fluke = d.switched_force_n();
+  r.fluke_force.insert(r.fluke_force.end(), {fluke.x, fluke.y, fluke.z});
   r.alpha.push_back(d.alpha());
   r.branch.push_back(d.branch());
   r.power.push_back(d.joint_power());

@@ -11,6 +11,7 @@
 #include "cycle_metrics.hpp"
 #include "output.hpp"
 #include "run.hpp"
+#include "spatial_merit.hpp"
 #include "system.hpp"
 
 namespace robodolphin {
@@ -109,6 +110,53 @@ void summarize_spatial(SimResult& r, const std::vector<double>& y0, const std::v
   r.head_roll = end.roll;
 }
 
+// Fewer recorded samples per period than this leave the run's tip excursion NaN: K samples fall short of
+// the path's diameter by up to about (pi / K)^2 / 4 of it, 1 % at 16 (docs/model.md §15.9).
+constexpr int kMinTipSamples = 16;
+
+// The last period's figures of merit (docs/model.md §15.9): the joint power's parts and the fluke's
+// mean force from the dense output, or else from the recorded samples spanning the period; the tip's
+// excursion (from those samples) and the thrust across and along the run's own direction over its
+// last whole period, e = d / |d| with d O1's displacement over it (the period path_heading and
+// path_pitch are read from).
+void last_period_merit(const SpatialRobot& robot, const SimOptions& opt, const std::vector<double>& y0,
+                       const std::vector<double>& boundary_y, const CycleFigures* dense, SimResult& res) {
+  const double T = res.period, t_end = opt.t0 + res.duration, t_from = t_end - T - 1e-9 * T;
+  if (!(res.duration >= T * (1 - 1e-9))) return;
+  int from = 0;
+  while (from < res.samples && res.t[from] < t_from) ++from;
+  const bool spans = res.samples - from >= 2 && res.t.back() >= t_end - 1e-9 * T && res.t[from] <= t_from + 2e-9 * T;
+  if (dense && dense->span > 0) {
+    res.mean_positive_power = dense->positive_energy / dense->span;
+    res.mean_absolute_power = dense->absolute_energy / dense->span;
+    res.fluke_force_mean = {dense->impulse_x / dense->span, dense->impulse_y / dense->span,
+                            dense->impulse_z / dense->span};
+  } else if (spans) {
+    double pos = 0.0, abs = 0.0;
+    std::vector<double> force;
+    if (sampled_merit_means(res, from, pos, abs, force)) {
+      res.mean_positive_power = pos;
+      res.mean_absolute_power = abs;
+      res.fluke_force_mean = force;
+    }
+  }
+  // The last whole period's displacement: between the last two period boundaries (the start's state
+  // before the first).
+  const std::size_t ny = y0.size(), nb = boundary_y.size() / ny;
+  if (nb == 0) return;
+  const double* b = boundary_y.data() + (nb - 1) * ny;
+  const double* a = nb >= 2 ? boundary_y.data() + (nb - 2) * ny : y0.data();
+  const double d[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+  const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+  if (!(len > 0)) return;
+  const double e[3] = {d[0] / len, d[1] / len, d[2] / len};
+  if (res.fluke_force_mean.size() == 3)
+    res.fluke_thrust = res.fluke_force_mean[0] * e[0] + res.fluke_force_mean[1] * e[1] + res.fluke_force_mean[2] * e[2];
+  const int per_period = opt.sample_times.empty() ? opt.samples_per_period : res.samples - from - 1;
+  if (spans && per_period >= kMinTipSamples)
+    res.tip_excursion = tip_excursion_across(res, spatial_tip_point(robot), e, from);
+}
+
 }  // namespace
 
 SimResult simulate(const SpatialRobot& robot, const FourierGait& gait, const SimOptions& opt,
@@ -135,14 +183,7 @@ SimResult simulate(const SpatialRobot& robot, const FourierGait& gait, const Sim
   info.run_spatial(run);
   summarize(res, opt, boundary_x, robot.links(), dense);
   summarize_spatial(res, y0, boundary_y);
-  if (dense && res.duration >= res.period * (1 - 1e-9) && dense->span > 0) {
-    // The last period's joint power parts and fluke force (docs/model.md §15.9); the tip excursion
-    // and the thrust need the mean velocity's direction: the steady solve's.
-    res.mean_positive_power = dense->positive_energy / dense->span;
-    res.mean_absolute_power = dense->absolute_energy / dense->span;
-    res.fluke_force_mean = {dense->impulse_x / dense->span, dense->impulse_y / dense->span,
-                            dense->impulse_z / dense->span};
-  }
+  last_period_merit(robot, opt, y0, boundary_y, dense, res);
   res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;
 }

@@ -5,12 +5,14 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "robodolphin/floquet.hpp"
 #include "robodolphin/integrator.hpp"
 #include "robodolphin/simulate.hpp"
 #include "robodolphin/spatial_dynamics.hpp"
 #include "robodolphin/spatial_model.hpp"
 #include "robodolphin/spatial_pose.hpp"
 #include "shooting.hpp"
+#include "spatial_merit.hpp"
 
 namespace robodolphin {
 namespace {
@@ -72,14 +74,6 @@ struct QuotientMap {
 // (r its half-width: the sampled sinusoid's error at its extrema), 5e-6 relative at K = 1000.
 constexpr int kTipSamples = 1000;
 
-int tip_point(const SpatialRobot& robot) {
-  const SpatialModel& m = robot.model();
-  const std::string tip = "J" + std::to_string(robot.links());
-  for (int i = 0; i < m.points; ++i)
-    if (tip == m.point_names[i]) return i;
-  throw std::invalid_argument("the spatial model names no trailing tip " + tip);
-}
-
 // The figures of merit of the converged cycle (docs/model.md §15.9).  c: its period as run for the
 // figures (dense output or recorded samples); path: a recorded period of it (c itself without dense
 // output).
@@ -88,60 +82,63 @@ void figures_of_merit(const SpatialRobot& robot, const SimResult& c, const SimRe
   const Vec3 d{out.displacement[0], out.displacement[1], out.displacement[2]};
   const double len = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
   const double T = c.duration, U = out.path_speed;
-  const int nj = robot.links() - 1;
   if (dense) {
     out.mean_positive_power = c.mean_positive_power;
     out.mean_absolute_power = c.mean_absolute_power;
     out.fluke_force = c.fluke_force_mean;
   } else if (c.samples >= 2) {
-    // The trapezoid rule on the samples (the fluke's force is not recorded apart from the other
-    // loads on its link: no thrust).
-    const int nu = robot.links() + 5;
-    auto parts = [&](int s, double& pos, double& abs) {
-      pos = abs = 0.0;
-      for (int k = 0; k < nj; ++k) {
-        const double p = c.tau[s * nj + k] * c.u[s * nu + 6 + k];
-        pos += std::max(p, 0.0);
-        abs += std::fabs(p);
-      }
-    };
-    double pe = 0.0, ae = 0.0;
-    for (int s = 1; s < c.samples; ++s) {
-      double p0, a0, p1, a1;
-      parts(s - 1, p0, a0);
-      parts(s, p1, a1);
-      const double dt = c.t[s] - c.t[s - 1];
-      pe += 0.5 * dt * (p0 + p1);
-      ae += 0.5 * dt * (a0 + a1);
-    }
-    const double span = c.t[c.samples - 1] - c.t[0];
-    if (span > 0) {
-      out.mean_positive_power = pe / span;
-      out.mean_absolute_power = ae / span;
+    // The trapezoid rule on the samples, the fluke's force from its own record (c.fluke_force).
+    double pos = 0.0, abs = 0.0;
+    std::vector<double> force;
+    if (sampled_merit_means(c, 0, pos, abs, force)) {
+      out.mean_positive_power = pos;
+      out.mean_absolute_power = abs;
+      out.fluke_force = force;
     }
   }
   if (!(len > 0)) return;
-  const Vec3 e{d.x / len, d.y / len, d.z / len};
+  const double e[3] = {d.x / len, d.y / len, d.z / len};
   if (out.fluke_force.size() == 3)
-    out.fluke_thrust = out.fluke_force[0] * e.x + out.fluke_force[1] * e.y + out.fluke_force[2] * e.z;
+    out.fluke_thrust = out.fluke_force[0] * e[0] + out.fluke_force[1] * e[1] + out.fluke_force[2] * e[2];
   // The tip's path projected on the plane normal to e, and its diameter (the largest peak-to-peak
   // excursion over the directions in that plane).
-  const int tip = tip_point(robot), np = path.points;
-  std::vector<Vec3> p(path.samples);
-  for (int s = 0; s < path.samples; ++s) {
-    const double* r = path.positions.data() + (static_cast<std::size_t>(s) * np + tip) * 3;
-    const double along = r[0] * e.x + r[1] * e.y + r[2] * e.z;
-    p[s] = {r[0] - along * e.x, r[1] - along * e.y, r[2] - along * e.z};
-  }
-  double diameter2 = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i)
-    for (std::size_t j = i + 1; j < p.size(); ++j) {
-      const double dx = p[i].x - p[j].x, dy = p[i].y - p[j].y, dz = p[i].z - p[j].z;
-      diameter2 = std::max(diameter2, dx * dx + dy * dy + dz * dz);
-    }
-  if (path.samples >= 2) out.tip_excursion = std::sqrt(diameter2);
+  if (path.samples >= 2) out.tip_excursion = tip_excursion_across(path, spatial_tip_point(robot), e, 0);
   if (U > 0) out.strouhal = out.tip_excursion / (T * U);
   if (out.mean_power > 0) out.froude_efficiency = out.fluke_thrust * U / out.mean_power;
+}
+
+// The cycle's Floquet multipliers (docs/model.md §15.9): the monodromy of the quotient map at the
+// converged z by central differences (16 one-period maps) at the Floquet tolerances, as the planar
+// solver's (steady.cpp).  The symmetries' directions (translation, heading) are quotiented out, so
+// the 8 multipliers are the cycle's nontrivial ones.  The maps' cost is kept apart (floquet_rhs_evals).
+void add_floquet(const SpatialRobot& robot, const FourierGait& gait, const SteadyOptions& so, SpatialSteadyResult& out) {
+  SteadyOptions fo = so;
+  fo.rtol = so.floquet_rtol;
+  fo.atol = so.floquet_atol;
+  QuotientMap fm(robot, gait, fo);
+  try {
+    // z + (P(z) - z) with the angles' differences wrapped: P continuous in z across +-pi.
+    out.monodromy = monodromy(
+        [&fm](const double* a, double* b) {
+          const Z za = Eigen::Map<const Z>(a);
+          Z d = fm(za) - za;
+          d[0] = std::remainder(d[0], 2.0 * M_PI);
+          d[1] = std::remainder(d[1], 2.0 * M_PI);
+          const Z P = za + d;
+          std::copy(P.data(), P.data() + kZ, b);
+        },
+        out.z, so.floquet_step);
+    const Floquet f = floquet_multipliers(out.monodromy, kZ, so.floquet_margin);
+    out.floquet_modulus = f.modulus;
+    out.floquet_angle = f.angle;
+    out.floquet_max_modulus = f.max_modulus;
+    out.stability = f.stability;
+  } catch (const SimulationError& e) {
+    if (so.cancel && so.cancel->load()) throw;
+    out.monodromy.clear();
+    out.message = std::string("no Floquet multipliers: ") + e.what();
+  }
+  out.floquet_rhs_evals = fm.rhs_evals;
 }
 
 }  // namespace
@@ -228,6 +225,7 @@ SpatialSteadyResult steady_state(const SpatialRobot& robot, const FourierGait& g
       } else {
         figures_of_merit(robot, c, c, false, out);
       }
+      if (so.floquet) add_floquet(robot, gait, so, out);
     } else {
       out.status = SteadyStatus::Failed;
       char buf[200];

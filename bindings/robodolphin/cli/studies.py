@@ -149,6 +149,8 @@ def cmd_sweep(args, argv) -> int:
         "csv": os.path.join(out, "sweep.csv") if out else None,
         "netcdf": os.path.join(out, "sweep.nc") if out else None,
         "warnings": _grid_warnings(cfg, rows, keys, args.objective),
+        # Not a warning of the result (its numbers stand): what the sweep did not check (docs/model.md §8.3).
+        "stability_note": evidence.stability_note(rows),
     }
     if out:
         s["summary_json"] = write_json(os.path.join(out, "summary.json"), s)
@@ -162,6 +164,8 @@ def cmd_sweep(args, argv) -> int:
         else:
             lines.append(f"  best {args.objective}: {where} {args.objective} {b['value']:.5g} {b['unit']} "
                          f"(steady speed {b['steady_speed']:.5f} m/s, power {b['mean_power_w']:.4g} W)")
+    if s["stability_note"]:
+        lines.append(f"  {s['stability_note']}")
     emit(args, s, lines)
     return 0
 

@@ -141,6 +141,9 @@ struct SimResult {
   // without it); with mean_positive_power and mean_absolute_power filled from it.  The spatial steady
   // solve's thrust is its component along the cycle's mean velocity (docs/model.md §15.9).
   std::vector<double> fluke_force_mean;
+  // A spatial chain's samples (empty for the planar chain): the switched load's (the fluke's) force
+  // in N at each sample, S x 3, N (its recorded link_force adds every load on the fluke's link).
+  std::vector<double> fluke_force;
 };
 
 // The checks of the options alone (no robot or gait needed): throws std::invalid_argument

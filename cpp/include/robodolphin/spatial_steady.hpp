@@ -49,11 +49,18 @@ struct SpatialSteadyResult {
   double fluke_thrust = std::numeric_limits<double>::quiet_NaN();
   double strouhal = std::numeric_limits<double>::quiet_NaN();
   double froude_efficiency = std::numeric_limits<double>::quiet_NaN();
+  // The cycle's Floquet multipliers (options.floquet and a periodic orbit; empty otherwise), as the
+  // planar SteadyResult's: the quotient map's monodromy dP/dz (8 x 8 row-major), the multipliers by
+  // modulus, largest first, their angles (rad) and the verdict ("" when not computed).
+  std::vector<double> monodromy, floquet_modulus, floquet_angle;
+  double floquet_max_modulus = std::numeric_limits<double>::quiet_NaN();
+  std::string stability;
   double residual = 0.0;                 // max norm of P(z) - z (angles wrapped)
   std::vector<double> jacobian;          // the last 8 x 8 Jacobian of P(z) - z, row-major (warm starts)
   int iterations = 0;
   double periods_integrated = 0.0;
   long rhs_evals = 0;
+  long floquet_rhs_evals = 0;  // the Floquet multipliers' monodromy maps, apart from rhs_evals
   long merit_rhs_evals = 0;  // the recorded period of the tip's path (dense output only), apart from rhs_evals
 };
 
