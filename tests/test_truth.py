@@ -334,3 +334,25 @@ def test_every_subcommand_has_a_description_and_a_writes_list():
     assert all(c in objective.help for c in objective.choices)
     for name, grid in (("sweep", "21 x 181"), ("optimize", "11 x 37"), ("pareto", "11 x 19")):
         assert grid in " ".join(sub.choices[name].format_help().split()), name
+
+
+def test_elements_are_named_in_the_joints_and_links_own_numbering_too():
+    """gait.amp_factor[joint1] is gait.amp_factor[0], robot.mass[link4] robot.mass[3] (for --set and --vary alike);
+    the 0-based spelling keeps its meaning, the wrong kind and a repeated element are refused."""
+    a = rd.load_config(overrides=["gait.amp_factor[joint2]=0.5", "robot.mass[link4]=0.5"])
+    b = rd.load_config(overrides=["gait.amp_factor[1]=0.5", "robot.mass[3]=0.5"])
+    assert a == b and a["gait"]["amp_factor"] == [1.0, 0.5, 1.0] and a["robot"]["mass"][3] == 0.5
+    assert rd.vary.describe("gait.amp_factor[joint1]") == rd.vary.describe("gait.amp_factor[0]")
+    assert rd.vary.parse_vary("gait.amp_factor[joint1]=0.5:1.5:3").key == "gait.amp_factor[joint1]"
+    for bad, match in (("robot.mass[joint1]=1", r"not a per-joint list: name its element robot.mass\[linkK\]"),
+                       ("gait.amp_factor[link1]=1", r"not a per-link list"),
+                       ("gait.amp_factor[joint0]=1", "joints are numbered from 1"),
+                       ("gait.amp_factor[joint4]=1", r"joint 4 is out of range .*joint1..joint3")):
+        with pytest.raises(rd.ConfigError, match=match):
+            rd.load_config(overrides=[bad])
+    from robodolphin import request
+
+    with pytest.raises(rd.ConfigError, match="given twice"):
+        request.check_axes([rd.vary.Axis("gait.amp_factor[0]", (1.0, 2.0)), rd.vary.Axis("gait.amp_factor[joint1]", (1.0,))])
+    p = run_cli(["sweep", "--vary", "robot.mass[joint1]=1:2:2", "--plan", "--out", "unused"])
+    assert p.returncode == 2 and "robot.mass[linkK]" in p.stderr

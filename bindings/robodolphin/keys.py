@@ -4,8 +4,13 @@ setting them.
 A key is ``section.name`` (``hydro.alpha_stall_deg``, ``wave.f``) or one element
 of a per-link or per-joint list, ``section.name[i]`` with a 0-based index
 (``robot.mass[3]`` is the paper robot's fluke, ``hydro.C_N[2]``,
-``gait.amp_factor[0]`` the first prescribed joint).  Only numeric values can be
-varied.
+``gait.amp_factor[0]`` the first prescribed joint), or, in the numbering of the
+figures and ``--max-torque`` (joint k joins links k and k+1, its angle theta_(k+1)),
+``section.name[jointK]`` of a per-joint list and ``section.name[linkK]`` of a per-link
+list, K from 1 (``gait.amp_factor[joint1]`` is ``gait.amp_factor[0]``,
+``robot.mass[link4]`` is ``robot.mass[3]``; the other kind is refused).  A key keeps
+the spelling it was given in every output (a column, a store), so the 0-based
+spelling means what it always meant.  Only numeric values can be varied.
 
 ``gait.k_amp`` and ``gait.psi_deg`` (the paper's fluke modification) are the
 "fluke keys": points that differ only in them share one robot and one fitted
@@ -26,7 +31,9 @@ from . import schema
 
 FLUKE_KEYS = ("gait.k_amp", "gait.psi_deg")
 
-_KEY = re.compile(r"^([a-z_]+)\.([A-Za-z_][A-Za-z0-9_]*)(?:\[(\d+)\])?$")
+_KEY = re.compile(r"^([a-z_]+)\.([A-Za-z_][A-Za-z0-9_]*)(?:\[(\d+|joint\d+|link\d+)\])?$")
+# The numbered spellings: [jointK] of a per-joint list, [linkK] of a per-link list (K from 1).
+_NUMBERED = {"joint": schema.PER_JOINT, "link": schema.PER_LINK}
 # Lists over the prescribed joints (N-1 entries, or empty for "unmodified").
 JOINT_LISTS = {"gait.amp_factor": 1.0, "gait.phase_deg": 0.0,
                # spatial gaits (robodolphin.spatial): every joint's bias, a yaw/roll joint's own sinusoid
@@ -41,12 +48,24 @@ def parse_key(key: str) -> tuple[str, str, int | None]:
     # Cached: every configuration a sweep or an optimization builds sets its keys through here.
     m = _KEY.match(key.strip())
     if not m:
-        raise ConfigError(f"--vary key {key!r} must be section.name or section.name[i], "
-                                  "e.g. hydro.alpha_stall_deg or robot.mass[3]")
+        raise ConfigError(f"--vary key {key!r} must be section.name, section.name[i] (0-based), section.name[jointK] "
+                          "or section.name[linkK] (from 1), e.g. hydro.alpha_stall_deg, robot.mass[3] or robot.mass[link4]")
     section, name, index = m.group(1), m.group(2), m.group(3)
     if f"{section}.{name}" not in schema.KEYS:
         raise ConfigError(f"--vary: unknown key '{section}.{name}' (`robodolphin keys` lists every key)")
-    return section, name, None if index is None else int(index)
+    if index is None or index.isdigit():
+        return section, name, None if index is None else int(index)
+    word = index.rstrip("0123456789")
+    number = int(index[len(word):])
+    kind = schema.KEYS[f"{section}.{name}"].kind
+    if kind != _NUMBERED[word]:
+        other = next((w for w, k in _NUMBERED.items() if k == kind), None)
+        raise ConfigError(f"--vary {key}: {section}.{name} is not a per-{word} list"
+                          + (f": name its element {section}.{name}[{other}K]" if other else
+                             f": name its element by its 0-based position, {section}.{name}[i]"))
+    if number < 1:
+        raise ConfigError(f"--vary {key}: {word}s are numbered from 1 ({section}.{name}[{word}1] is the first)")
+    return section, name, number - 1
 
 
 def _list_for(cfg: dict, section: str, name: str) -> list:
@@ -81,6 +100,10 @@ def set_value(cfg: dict, key: str, value: float) -> None:
         return
     lst = _list_for(cfg, section, name)
     if index >= len(lst):
+        word = next((w for w in _NUMBERED if f"[{w}" in key), None)
+        if word:
+            raise ConfigError(f"--vary {key}: {word} {index + 1} is out of range ({section}.{name} has "
+                              f"{len(lst)} entries, {word}1..{word}{len(lst)})")
         raise ConfigError(f"--vary {key}: index {index} is out of range ({section}.{name} has "
                                   f"{len(lst)} entries, indices 0..{len(lst) - 1})")
     lst = list(lst)

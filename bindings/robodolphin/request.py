@@ -64,7 +64,7 @@ def check_axes(axes: Sequence[Axis]) -> None:
     """ConfigError when the axes repeat a key or a value, or vary a key a sweep cannot vary (the grid's
     size is bounded where it is built, ``vary.grid``)."""
     keys = [a.key for a in axes]
-    if len(set(keys)) != len(keys):
+    if len(set(keys)) != len(keys) or len(set(map(_keys.parse_key, keys))) != len(keys):  # [0] is [joint1]
         raise _config.ConfigError(f"--vary: a key is given twice ({', '.join(keys)})")
     for a in axes:
         check_varied(a.key)
