@@ -108,6 +108,7 @@ void bind_options(py::module_& m) {
       .def_readwrite("floquet_atol", &SteadyOptions::floquet_atol)
       .def_readwrite("floquet_margin", &SteadyOptions::floquet_margin)
       .def_readwrite("section_periods", &SteadyOptions::section_periods)
+      .def_readwrite("early_verdict", &SteadyOptions::early_verdict)
       .def_readwrite("tracking_samples", &SteadyOptions::tracking_samples)
       .def_readwrite("integrator", &SteadyOptions::integrator);
 

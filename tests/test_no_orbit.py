@@ -47,6 +47,37 @@ def test_a_point_without_a_periodic_orbit_is_classified_with_its_evidence(readin
     assert np.ptp(v) > 0.01
 
 
+def test_the_early_verdict_reads_the_same_motion_sooner(reading):
+    """early_verdict (docs/model.md §8.2): the same point is no-periodic-orbit after one Newton attempt
+    and a fraction of the periods; the flow from where it stopped then stays off every fixed point for
+    the whole budget the full solve would have spent (2000 + 512 periods), bounded."""
+    cfg, robot = reading
+    g = rd.config.gait(cfg, 1.0, 160.0)
+    st = _core.steady_state(robot, rd.config.core_gait(g), early_verdict=True)
+    assert st.status == "no-periodic-orbit", st.message
+    assert "read after the first Newton attempt" in st.message and st.iterations <= 25
+    assert st.periods_integrated < 1000  # the full solve: 2000 periods of flow + 512 (+ Newton's maps)
+    assert TOL_FLOOR <= st.best_residual and st.section_min_change >= TOL_FLOOR and st.section_spread > 0.1
+    r = rd.simulate(cfg, robot=robot, gait=g, periods=2512, samples_per_period=1, y0=[0.0, 0.0, *st.z])
+    zk = np.c_[r.series["q"][:, 2], r.series["u"][:, :3]]
+    assert np.abs(np.diff(zk, axis=0)).max(axis=1).min() > TOL_FLOOR
+    assert np.abs(r.series["u"][:, :3]).max() < 10.0
+
+
+def test_the_early_verdict_sets_aside_a_section_that_settles():
+    """A point of the added_mass reading whose first Newton attempt fails, whose flow then settles: the
+    early section stops at the floor, and the solve converges to the same cycle bit for bit."""
+    r = next(r for r in reconcile.SINGLE if r.name == "added_mass")
+    cfg = r.config(rd.load_config())
+    robot, g = rd.config.robot(cfg), rd.config.core_gait(rd.config.gait(cfg, 4.917299907039922, 20.0))
+    full = _core.steady_state(robot, g)
+    early = _core.steady_state(robot, g, early_verdict=True)
+    assert full.status == early.status == "newton" and full.iterations > 25  # the first attempt failed
+    assert [v.hex() for v in early.z] == [v.hex() for v in full.z]
+    assert early.mean_speed.hex() == full.mean_speed.hex() and early.iterations == full.iterations
+    assert early.periods_integrated > full.periods_integrated  # it paid for the section set aside
+
+
 def test_a_point_of_the_same_reading_converges(reading):
     cfg, robot = reading
     st = _core.steady_state(robot, rd.config.core_gait(rd.config.gait(cfg, 1.0, 0.0)))

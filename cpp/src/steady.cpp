@@ -137,61 +137,55 @@ void add_floquet(const Robot& robot, const FourierGait& gait, const SteadyOption
   out.floquet_rhs_evals = fm.rhs_evals;
 }
 
-// After a solve that did not converge: section_periods more periods of flow from where the
-// flow was going, their Poincare section and speed spectrum, and the rule of docs/model.md
-// §8.2: no-periodic-orbit when the motion stays bounded and keeps moving (its one-period
-// change never comes near a fixed point and does not shrink), and Newton came nowhere near one
-// either; otherwise the solve stays failed, with the reason added to its message.
+// The indices of the speeds within z (the section's growth test): (u_1, u_2, u_3), or in the
+// tracking mode the chain's N + 2 speeds after its N angles.
+std::vector<int> section_speeds(const Robot& robot) {
+  if (!robot.tracking()) return {1, 2, 3};
+  std::vector<int> speeds;
+  const int n = robot.links();
+  for (int i = 0; i < n + 2; ++i) speeds.push_back(n + i);
+  return speeds;
+}
+
+// The Poincare section of W periods of flow from `from`: the iterates z_0..z_W into zs and the
+// per-period speeds into v.  Stops early (returning false) at a non-finite iterate, or, when
+// near > 0, at the first one-period change below it (a flow that comes near a fixed point cannot
+// be no-periodic-orbit, docs/model.md §8.2 rule 3).  SimulationError passes through.
 template <int NZ>
-void classify(PeriodMap<NZ>& pm, const SteadyOptions& so, const typename PeriodMap<NZ>::Vec& from, double T,
-              SteadyResult& out) {
-  const int W = so.section_periods, nz = pm.nz;
-  std::vector<double> zs((W + 1) * nz), v(W);
+bool record_section(PeriodMap<NZ>& pm, const typename PeriodMap<NZ>::Vec& from, double T, int W, double near,
+                    std::vector<double>& zs, std::vector<double>& v) {
+  const int nz = pm.nz;
+  zs.assign((W + 1) * nz, 0.0);
+  v.assign(W, 0.0);
   typename PeriodMap<NZ>::Vec z = from;
   std::copy(z.data(), z.data() + nz, zs.begin());
-  try {
-    for (int k = 0; k < W; ++k) {
-      double x = 0.0;
-      z = pm.map(z, &x);
-      v[k] = x / T;
-      std::copy(z.data(), z.data() + nz, zs.begin() + (k + 1) * nz);
-      if (!std::isfinite(max_abs(z))) break;
-    }
-  } catch (const SimulationError& e) {
-    if (so.cancel && so.cancel->load()) throw;
-    out.message += std::string(" (the flow after it failed: ") + e.what() + ")";
-    return;
+  for (int k = 0; k < W; ++k) {
+    double x = 0.0;
+    const typename PeriodMap<NZ>::Vec Pz = pm.map(z, &x);
+    v[k] = x / T;
+    std::copy(Pz.data(), Pz.data() + nz, zs.begin() + (k + 1) * nz);
+    if (!std::isfinite(max_abs(Pz))) return false;
+    if (near > 0 && max_abs(Pz - z) < near) return false;
+    z = Pz;
   }
-  const double floor = std::max(kSettledFactor * so.tol, kSettledFloor);
-  // The speeds within z: (u_1, u_2, u_3), or in the tracking mode the chain's N + 2 speeds after its N angles.
-  std::vector<int> speeds;
-  if (!pm.robot.tracking()) {
-    speeds = {1, 2, 3};
-  } else {
-    const int n = pm.robot.links();
-    for (int i = 0; i < n + 2; ++i) speeds.push_back(n + i);
-  }
-  const SectionEvidence e = analyze_section(zs, nz, v, speeds, floor);
-  out.section_periods = W;
-  out.section_spread = e.spread;
-  out.section_min_change = e.min_change;
-  out.section_frequency = e.frequency;
-  out.section_peak_share = e.peak_share;
-  out.section_mean_speed = e.mean_speed;
-  char buf[400];
-  const char* why = nullptr;
-  if (!e.finite) why = "the flow after it left the finite numbers";
-  else if (e.growing) why = "the flow after it grows";
-  else if (out.best_residual < floor) why = "Newton came within reach of a periodic orbit it did not resolve";
-  else if (e.min_change < floor) why = "the flow after it came near a periodic orbit";
-  else if (e.min_change_second < kShrinking * e.min_change_first) why = "the flow after it was still settling";
-  if (why) {
-    std::snprintf(buf, sizeof buf, " (%s: best residual %.3g, smallest one-period change %.3g then %.3g over %d periods)",
-                  why, out.best_residual, e.min_change_first, e.min_change_second, W);
-    out.message += buf;
-    return;
-  }
+  return true;
+}
+
+// The rule of docs/model.md §8.2 on a recorded section: nullptr when the motion has no periodic
+// orbit, else why it stays failed.
+const char* not_orbitless(const SectionEvidence& e, double best_residual, double floor) {
+  if (!e.finite) return "the flow after it left the finite numbers";
+  if (e.growing) return "the flow after it grows";
+  if (best_residual < floor) return "Newton came within reach of a periodic orbit it did not resolve";
+  if (e.min_change < floor) return "the flow after it came near a periodic orbit";
+  if (e.min_change_second < kShrinking * e.min_change_first) return "the flow after it was still settling";
+  return nullptr;
+}
+
+// The section's evidence into out, and the no-periodic-orbit verdict with its message.
+void record_no_orbit(const SectionEvidence& e, int W, SteadyResult& out) {
   out.status = SteadyStatus::NoPeriodicOrbit;
+  char buf[400];
   const bool one = e.peak_share >= kOneFrequency;
   std::snprintf(buf, sizeof buf,
                 "no periodic orbit: over %d more periods the period map's iterates spread over %.3g without settling "
@@ -205,6 +199,71 @@ void classify(PeriodMap<NZ>& pm, const SteadyOptions& so, const typename PeriodM
                   e.return_periods, e.return_periods);
     out.message += buf;
   }
+}
+
+void record_evidence(const SectionEvidence& e, int W, SteadyResult& out) {
+  out.section_periods = W;
+  out.section_spread = e.spread;
+  out.section_min_change = e.min_change;
+  out.section_frequency = e.frequency;
+  out.section_peak_share = e.peak_share;
+  out.section_mean_speed = e.mean_speed;
+}
+
+// After a solve that did not converge: section_periods more periods of flow from where the
+// flow was going, their Poincare section and speed spectrum, and the rule of docs/model.md
+// §8.2: no-periodic-orbit when the motion stays bounded and keeps moving (its one-period
+// change never comes near a fixed point and does not shrink), and Newton came nowhere near one
+// either; otherwise the solve stays failed, with the reason added to its message.
+template <int NZ>
+void classify(PeriodMap<NZ>& pm, const SteadyOptions& so, const typename PeriodMap<NZ>::Vec& from, double T,
+              SteadyResult& out) {
+  const int W = so.section_periods;
+  std::vector<double> zs, v;
+  try {
+    record_section(pm, from, T, W, 0.0, zs, v);
+  } catch (const SimulationError& e) {
+    if (so.cancel && so.cancel->load()) throw;
+    out.message += std::string(" (the flow after it failed: ") + e.what() + ")";
+    return;
+  }
+  const double floor = std::max(kSettledFactor * so.tol, kSettledFloor);
+  const SectionEvidence e = analyze_section(zs, pm.nz, v, section_speeds(pm.robot), floor);
+  record_evidence(e, W, out);
+  if (const char* why = not_orbitless(e, out.best_residual, floor)) {
+    char buf[400];
+    std::snprintf(buf, sizeof buf, " (%s: best residual %.3g, smallest one-period change %.3g then %.3g over %d periods)",
+                  why, out.best_residual, e.min_change_first, e.min_change_second, W);
+    out.message += buf;
+    return;
+  }
+  record_no_orbit(e, W, out);
+}
+
+// The early verdict (docs/model.md §8.2): after the first Newton attempt failed, the same
+// section and rule, the solve's least residual so far standing for its best.  True (out holds
+// the verdict and its evidence) when the rule says no-periodic-orbit; false, out untouched, when
+// it does not (the section stops at the first one-period change below the floor, a failed or
+// non-finite flow), and the solve goes on as if the section had not been read.
+template <int NZ>
+bool early_verdict(PeriodMap<NZ>& pm, const SteadyOptions& so, const typename PeriodMap<NZ>::Vec& from, double T,
+                   double lowest, SteadyResult& out) {
+  const double floor = std::max(kSettledFactor * so.tol, kSettledFloor);
+  if (lowest < floor) return false;  // rule 2 already fails
+  const int W = so.section_periods;
+  std::vector<double> zs, v;
+  try {
+    if (!record_section(pm, from, T, W, floor, zs, v)) return false;
+  } catch (const SimulationError&) {
+    if (so.cancel && so.cancel->load()) throw;
+    return false;
+  }
+  const SectionEvidence e = analyze_section(zs, pm.nz, v, section_speeds(pm.robot), floor);
+  if (not_orbitless(e, lowest, floor)) return false;
+  out.best_residual = lowest;
+  record_evidence(e, W, out);
+  record_no_orbit(e, W, out);
+  return true;
 }
 template <int NZ>
 SteadyResult solve(const Robot& robot, const FourierGait& gait, const SteadyOptions& so,
@@ -305,7 +364,8 @@ SteadyResult solve(const Robot& robot, const FourierGait& gait, const SteadyOpti
     Vec flow_next = Pz;   // where the flow goes next (the section continues it)
     MatR last_J = MatR::Zero(nz, nz);
     bool by_newton = false;
-    int flowed = 0, it = 0;
+    int flowed = 0, it = 0, attempts = 0;
+    bool early = false;  // the early verdict: no periodic orbit after the first attempt
     int chunk_len = kFlowChunk;
     while (res > so.tol) {
       // Flow at most chunk_len periods before trying Newton anyway: a cycle
@@ -390,6 +450,14 @@ SteadyResult solve(const Robot& robot, const FourierGait& gait, const SteadyOpti
       last_J = J;
       if (res <= so.tol) by_newton = true;
       if (res <= so.tol || flowed >= so.fallback_periods) break;
+      // The first attempt failed and the solve would go on: read the section now (docs/model.md
+      // §8.2, the early verdict).  A motion that does not settle is told here instead of after
+      // fallback_periods of flow; any other flow leaves the solve to go on exactly as before.
+      if (++attempts == 1 && so.early_verdict && so.section_periods > 0 &&
+          early_verdict(pm, so, flow_next, gait.period(), lowest, out)) {
+        early = true;
+        break;
+      }
       chunk_len *= 2;
       start /= 4;
       if (start < so.tol) start = so.tol;
@@ -417,6 +485,11 @@ SteadyResult solve(const Robot& robot, const FourierGait& gait, const SteadyOpti
       out.tracking = c.tracking;
       figures_of_merit(c, out);
       if (so.floquet) add_floquet<NZ>(robot, gait, so, nz, out);
+    } else if (early) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "; read after the first Newton attempt (%d periods of flow, %d Newton steps)",
+                    flowed, it);
+      out.message += buf;
     } else {
       out.status = SteadyStatus::Failed;
       char buf[160];

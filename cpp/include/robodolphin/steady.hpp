@@ -32,6 +32,12 @@ struct SteadyOptions {
   // per-period speed tell a motion that never settles (no-periodic-orbit) from a failure
   // (docs/model.md §8.2); 0: none (every such solve is failed).  0 or in [16, 100000].
   int section_periods = 512;
+  // The early verdict (docs/model.md §8.2), off by default: read that section already after the
+  // first Newton attempt fails, and stop there when its rule says no-periodic-orbit (about 30 +
+  // 512 periods of flow instead of fallback_periods + 512; any other section is set aside and the
+  // solve goes on unchanged).  About 5x cheaper on such points, but bolder: a later Newton attempt
+  // may still converge to an unstable cycle there (on the paper's readings it does at 1 point in 5).
+  bool early_verdict = false;
   int tracking_samples = 200;         // tracking runs: samples on the converged cycle for its tracking figures (>= 8)
   // A registered integrator with the steady ability.  With dense output (dopri5, the
   // default) the cycle figures come from the interpolant (extrema located on it); else
