@@ -107,7 +107,9 @@ def test_unknown_reading_names_are_refused():
 def small_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("reconcile")
     cfg = rd.default_config()
-    s = R.run(cfg, str(out), size="quick", jobs=2, progress=False, names=["model", "lag+rest60"])
+    # Two readings at a time in their own processes (what a default-size run does); the rerun below
+    # (one at a time, here) must give the same features.
+    s = R.run(cfg, str(out), size="quick", jobs=2, progress=False, names=["model", "lag+rest60"], concurrent=True)
     return cfg, out, s
 
 
@@ -145,7 +147,9 @@ def test_small_run_writes_its_files_and_resumes(small_run):
     md = (out / "reconcile.md").read_text()
     assert md.startswith("# Readings of the paper") and "| **paper** |" in md and "Criterion:" in md
     assert (out / "model" / "ks1" / "sweep.csv").is_file() and (out / "lag+rest60" / "ksmax" / "sweep.csv").is_file()
+    assert s["reading_workers"] == 2
     again = R.run(cfg, str(out), size="quick", jobs=1, progress=False, names=["model", "lag+rest60"], write=False)
+    assert again["reading_workers"] == 1
     for a, b in zip(s["rows"], again["rows"]):
         assert {k: v for k, v in a.items() if k != "wall_time_s"} == {k: v for k, v in b.items() if k != "wall_time_s"}
 
