@@ -36,7 +36,7 @@ struct SteadyOptions {
   // first Newton attempt fails, and stop there when its rule says no-periodic-orbit (about 30 +
   // 512 periods of flow instead of fallback_periods + 512; any other section is set aside and the
   // solve goes on unchanged).  About 5x cheaper on such points, but bolder: a later Newton attempt
-  // may still converge to an unstable cycle there (on the paper's readings it does at 1 point in 5).
+  // may still converge to an unstable cycle there (on the readings' maps, 104 of 9,826 verdicts).
   bool early_verdict = false;
   int tracking_samples = 200;         // tracking runs: samples on the converged cycle for its tracking figures (>= 8)
   // A registered integrator with the steady ability.  With dense output (dopri5, the
