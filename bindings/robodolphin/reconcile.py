@@ -31,6 +31,7 @@ import numpy as np
 from . import config as _config
 from . import evaluate
 from . import point
+from . import reconcile_pool
 from . import study
 from .paper import PAPER
 from .progress import phase
@@ -298,18 +299,19 @@ def run(cfg: dict, out: str | None, *, size: str = "default", jobs: int = 1, pro
     """Every reading's features; with ``out``: the sweeps under it and reconcile.csv/.json/.md.
 
     ``concurrent`` (default: unless ``size`` is ``quick``, whose readings take less than a process takes
-    to start): with ``jobs`` >= 2 and several readings, up to ``MAX_READING_WORKERS`` readings run at a
-    time, each in a spawned process (so a script calling this needs the ``if __name__ == "__main__":``
-    guard that ``multiprocessing`` asks for); the numbers are those of one reading at a time."""
+    to start): with ``jobs`` >= 2 and several readings, up to ``reconcile_pool.MAX_READING_WORKERS``
+    readings run at a time, each in a spawned process (so a script calling this needs the ``if
+    __name__ == "__main__":`` guard that ``multiprocessing`` asks for); the numbers are those of one
+    reading at a time."""
     if size not in GRIDS:
         raise _config.ConfigError(f"size must be one of {', '.join(GRIDS)}, got {size!r}")
     t0 = time.perf_counter()
     todo = readings(names)
     if concurrent is None:
         concurrent = size != "quick"
-    workers = min(jobs, len(todo), MAX_READING_WORKERS) if concurrent else 1
+    workers = min(jobs, len(todo), reconcile_pool.MAX_READING_WORKERS) if concurrent else 1
     if workers > 1:
-        rows = _run_concurrently(cfg, todo, size, jobs, out, progress, workers)
+        rows = reconcile_pool.run_concurrently(cfg, todo, size, jobs, out, progress, workers)
     else:
         rows = []
         for r in todo:
@@ -330,40 +332,6 @@ def run(cfg: dict, out: str | None, *, size: str = "default", jobs: int = 1, pro
                                 ""]))
         summary["files"] = {k: os.path.join(out, f"reconcile.{k}") for k in ("csv", "json", "md")}
     return summary
-
-
-# With jobs >= 2, readings run this many at a time, each in its own process (and each of its sweeps
-# on `jobs` threads): one reading's serial parts (the Nelder-Mead refinements, about a third of a
-# steady reading's work) then overlap another's sweeps.  The numbers are the same as one at a time.
-MAX_READING_WORKERS = 4
-
-
-def _expected_cost(r: Reading) -> float:
-    """A rough relative cost, only to start the long readings first (the results do not depend on it):
-    added mass makes maps with points that have no periodic orbit (each costs the steady solver its
-    whole budget, docs/model.md §8.2); a from-rest reading costs its periods."""
-    cost = r.periods / 60.0 if r.objective == "from-rest" else 1.0
-    return cost * (8.0 if any(k == ADDED[0] for k, _ in r.values) else 1.0)
-
-
-def _reading_in_worker(cfg: dict, name: str, size: str, jobs: int, out: str | None, progress: bool) -> dict:
-    # By name: a Reading's ADDED_MASS_ON marker would not survive pickling.
-    r = readings([name])[0]
-    phase(f"reconcile: {r.name} ({r.label})", progress)
-    return evaluate_reading(cfg, r, size, jobs=jobs, out=out, progress=False)
-
-
-def _run_concurrently(cfg: dict, todo: Sequence[Reading], size: str, jobs: int, out: str | None, progress: bool,
-                      workers: int) -> list[dict]:
-    """Every reading's features, ``workers`` readings at a time in spawned processes (each its own main
-    thread, so Ctrl-C stops its sweeps as in one process), the longest first; rows in ``todo``'s order."""
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
-
-    order = sorted(range(len(todo)), key=lambda i: -_expected_cost(todo[i]))
-    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-        futures = {i: pool.submit(_reading_in_worker, cfg, todo[i].name, size, jobs, out, progress) for i in order}
-        return [futures[i].result() for i in range(len(todo))]
 
 
 CSV_COLUMNS = (
