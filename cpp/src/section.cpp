@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace robodolphin {
@@ -95,6 +96,42 @@ SectionEvidence analyze_section(const std::vector<double>& z, int n, const std::
   }
   e.frequency = (top + shift) / W;
   return e;
+}
+
+const char* not_orbitless(const SectionEvidence& e, double best_residual, double floor) {
+  if (!e.finite) return "the flow after it left the finite numbers";
+  if (e.growing) return "the flow after it grows";
+  if (best_residual < floor) return "Newton came within reach of a periodic orbit it did not resolve";
+  if (e.min_change < floor) return "the flow after it came near a periodic orbit";
+  if (e.min_change_second < kShrinking * e.min_change_first) return "the flow after it was still settling";
+  return nullptr;
+}
+
+void record_evidence(const SectionEvidence& e, int W, SteadyResult& out) {
+  out.section_periods = W;
+  out.section_spread = e.spread;
+  out.section_min_change = e.min_change;
+  out.section_frequency = e.frequency;
+  out.section_peak_share = e.peak_share;
+  out.section_mean_speed = e.mean_speed;
+}
+
+void record_no_orbit(const SectionEvidence& e, int W, SteadyResult& out) {
+  out.status = SteadyStatus::NoPeriodicOrbit;
+  char buf[400];
+  const bool one = e.peak_share >= kOneFrequency;
+  std::snprintf(buf, sizeof buf,
+                "no periodic orbit: over %d more periods the period map's iterates spread over %.3g without settling "
+                "(smallest one-period change %.3g); the per-period speed swings at %.4g cycles per period (%.0f%% of "
+                "its variance: %s) about a mean of %.4g m/s; best residual %.3g",
+                W, e.spread, e.min_change, e.frequency, 100 * e.peak_share,
+                one ? "one frequency, quasi-periodic" : "a broad spectrum, irregular", e.mean_speed, out.best_residual);
+  out.message = buf;
+  if (e.return_periods > 0) {
+    std::snprintf(buf, sizeof buf, "; the section repeats every %d periods (a period-%d T orbit, not one of period T)",
+                  e.return_periods, e.return_periods);
+    out.message += buf;
+  }
 }
 
 }  // namespace robodolphin

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "robodolphin/steady.hpp"
+
 namespace robodolphin {
 
 struct SectionEvidence {
@@ -28,5 +30,20 @@ constexpr double kGrowth = 4.0;
 // floor: the one-period change that counts as settled (also the subharmonic's return).
 SectionEvidence analyze_section(const std::vector<double>& z, int n, const std::vector<double>& v,
                                 const std::vector<int>& speeds, double floor);
+
+// The rest of the rule (docs/model.md §8.2): a second half whose smallest change is below kShrinking
+// times the first half's is still settling; a speed spectrum with kOneFrequency of its variance at
+// one peak is called quasi-periodic.
+constexpr double kShrinking = 0.25, kOneFrequency = 0.9;
+
+// The rule on a recorded section: nullptr when the motion has no periodic orbit, else why the solve
+// stays failed.  best_residual: the least |P(z) - z| the solve reached; floor: the settled change.
+const char* not_orbitless(const SectionEvidence& e, double best_residual, double floor);
+
+// The section's evidence into out (its section_* fields), W the periods it spans.
+void record_evidence(const SectionEvidence& e, int W, SteadyResult& out);
+
+// The no-periodic-orbit verdict and its message (out.best_residual already set).
+void record_no_orbit(const SectionEvidence& e, int W, SteadyResult& out);
 
 }  // namespace robodolphin

@@ -22,11 +22,9 @@ constexpr int kZ = 4;
 constexpr double kMaxStep = 0.5;
 constexpr int kBroydenSteps = 8;
 constexpr int kFlowChunk = 30;
-// The section's rule (docs/model.md §8.2): a one-period change below max(kSettledFactor tol,
-// kSettledFloor) counts as near a periodic orbit; a second half whose smallest change is below
-// kShrinking times the first half's is still settling; a speed spectrum with kOneFrequency of
-// its variance at one peak is called quasi-periodic.
-constexpr double kSettledFactor = 1e3, kSettledFloor = 1e-5, kShrinking = 0.25, kOneFrequency = 0.9;
+// The section's floor (docs/model.md §8.2): a one-period change below max(kSettledFactor tol,
+// kSettledFloor) counts as near a periodic orbit (the rest of the rule: section.hpp).
+constexpr double kSettledFactor = 1e3, kSettledFloor = 1e-5;
 
 // The entries of z for a robot: kZ, or the tracking state's (q, u, actuator states) less x and y.
 int z_size(const Robot& robot) {
@@ -169,45 +167,6 @@ bool record_section(PeriodMap<NZ>& pm, const typename PeriodMap<NZ>::Vec& from, 
     z = Pz;
   }
   return true;
-}
-
-// The rule of docs/model.md §8.2 on a recorded section: nullptr when the motion has no periodic
-// orbit, else why it stays failed.
-const char* not_orbitless(const SectionEvidence& e, double best_residual, double floor) {
-  if (!e.finite) return "the flow after it left the finite numbers";
-  if (e.growing) return "the flow after it grows";
-  if (best_residual < floor) return "Newton came within reach of a periodic orbit it did not resolve";
-  if (e.min_change < floor) return "the flow after it came near a periodic orbit";
-  if (e.min_change_second < kShrinking * e.min_change_first) return "the flow after it was still settling";
-  return nullptr;
-}
-
-// The section's evidence into out, and the no-periodic-orbit verdict with its message.
-void record_no_orbit(const SectionEvidence& e, int W, SteadyResult& out) {
-  out.status = SteadyStatus::NoPeriodicOrbit;
-  char buf[400];
-  const bool one = e.peak_share >= kOneFrequency;
-  std::snprintf(buf, sizeof buf,
-                "no periodic orbit: over %d more periods the period map's iterates spread over %.3g without settling "
-                "(smallest one-period change %.3g); the per-period speed swings at %.4g cycles per period (%.0f%% of "
-                "its variance: %s) about a mean of %.4g m/s; best residual %.3g",
-                W, e.spread, e.min_change, e.frequency, 100 * e.peak_share,
-                one ? "one frequency, quasi-periodic" : "a broad spectrum, irregular", e.mean_speed, out.best_residual);
-  out.message = buf;
-  if (e.return_periods > 0) {
-    std::snprintf(buf, sizeof buf, "; the section repeats every %d periods (a period-%d T orbit, not one of period T)",
-                  e.return_periods, e.return_periods);
-    out.message += buf;
-  }
-}
-
-void record_evidence(const SectionEvidence& e, int W, SteadyResult& out) {
-  out.section_periods = W;
-  out.section_spread = e.spread;
-  out.section_min_change = e.min_change;
-  out.section_frequency = e.frequency;
-  out.section_peak_share = e.peak_share;
-  out.section_mean_speed = e.mean_speed;
 }
 
 // After a solve that did not converge: section_periods more periods of flow from where the
