@@ -311,7 +311,7 @@ def run(cfg: dict, out: str | None, *, size: str = "default", jobs: int = 1, pro
         concurrent = size != "quick"
     workers = min(jobs, len(todo), reconcile_pool.MAX_READING_WORKERS) if concurrent else 1
     if workers > 1:
-        rows = reconcile_pool.run_concurrently(cfg, todo, size, jobs, out, progress, workers)
+        rows = reconcile_pool.run_concurrently(evaluate_reading, readings, cfg, todo, size, jobs, out, progress, workers)
     else:
         rows = []
         for r in todo:

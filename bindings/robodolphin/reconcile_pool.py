@@ -8,7 +8,7 @@ one reading at a time: each reading's computation is its own and deterministic.
 
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Callable, Sequence
 
 from .progress import phase
 
@@ -23,18 +23,18 @@ def expected_cost(r) -> float:
     return cost * (8.0 if any(k == "hydro.C_a" for k, _ in r.values) else 1.0)
 
 
-def reading_in_worker(cfg: dict, name: str, size: str, jobs: int, out: str | None, progress: bool) -> dict:
-    """One reading's features in a worker (by name: a Reading's ADDED_MASS_ON marker would not survive
-    pickling)."""
-    from . import reconcile
-
-    r = reconcile.readings([name])[0]
+def reading_in_worker(evaluate: Callable, lookup: Callable, cfg: dict, name: str, size: str, jobs: int,
+                      out: str | None, progress: bool) -> dict:
+    """One reading's features in a worker: ``lookup([name])[0]`` (by name: a Reading's ADDED_MASS_ON
+    marker would not survive pickling), then ``evaluate`` (``reconcile.readings`` and
+    ``reconcile.evaluate_reading``, passed in so that this module imports no reconcile)."""
+    r = lookup([name])[0]
     phase(f"reconcile: {r.name} ({r.label})", progress)
-    return reconcile.evaluate_reading(cfg, r, size, jobs=jobs, out=out, progress=False)
+    return evaluate(cfg, r, size, jobs=jobs, out=out, progress=False)
 
 
-def run_concurrently(cfg: dict, todo: Sequence, size: str, jobs: int, out: str | None, progress: bool,
-                     workers: int) -> list[dict]:
+def run_concurrently(evaluate: Callable, lookup: Callable, cfg: dict, todo: Sequence, size: str, jobs: int,
+                     out: str | None, progress: bool, workers: int) -> list[dict]:
     """Every reading's features, ``workers`` readings at a time in spawned processes (each its own main
     thread, so Ctrl-C stops its sweeps as in one process), the longest first; rows in ``todo``'s order."""
     import multiprocessing
@@ -42,5 +42,6 @@ def run_concurrently(cfg: dict, todo: Sequence, size: str, jobs: int, out: str |
 
     order = sorted(range(len(todo)), key=lambda i: -expected_cost(todo[i]))
     with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-        futures = {i: pool.submit(reading_in_worker, cfg, todo[i].name, size, jobs, out, progress) for i in order}
+        futures = {i: pool.submit(reading_in_worker, evaluate, lookup, cfg, todo[i].name, size, jobs, out, progress)
+                   for i in order}
         return [futures[i].result() for i in range(len(todo))]
