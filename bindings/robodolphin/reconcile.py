@@ -298,8 +298,9 @@ def run(cfg: dict, out: str | None, *, size: str = "default", jobs: int = 1, pro
         names: Sequence[str] | None = None, argv=None, write: bool = True, concurrent: bool | None = None) -> dict:
     """Every reading's features; with ``out``: the sweeps under it and reconcile.csv/.json/.md.
 
-    ``concurrent`` (default: unless ``size`` is ``quick``, whose readings take less than a process takes
-    to start): with ``jobs`` >= 2 and several readings, up to ``reconcile_pool.MAX_READING_WORKERS``
+    ``concurrent`` (default on; a quick run of the 17 readings on the paper's robot, 5 periods, 2
+    threads: 38.8 s one at a time, 24.1 s two at a time, the same numbers): with ``jobs`` >= 2 and
+    several readings, up to ``reconcile_pool.MAX_READING_WORKERS``
     readings run at a time, each in a spawned process (so a script calling this needs the ``if
     __name__ == "__main__":`` guard that ``multiprocessing`` asks for); the numbers are those of one
     reading at a time."""
@@ -308,7 +309,7 @@ def run(cfg: dict, out: str | None, *, size: str = "default", jobs: int = 1, pro
     t0 = time.perf_counter()
     todo = readings(names)
     if concurrent is None:
-        concurrent = size != "quick"
+        concurrent = True
     workers = min(jobs, len(todo), reconcile_pool.MAX_READING_WORKERS) if concurrent else 1
     if workers > 1:
         rows = reconcile_pool.run_concurrently(evaluate_reading, readings, cfg, todo, size, jobs, out, progress, workers)
