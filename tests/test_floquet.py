@@ -88,6 +88,38 @@ def test_the_power_parts_and_the_strouhal_number(robot, baseline):
     assert st.fluke_thrust == pytest.approx(np.sum(0.5 * (fx[1:] + fx[:-1]) * np.diff(t)) / (t[-1] - t[0]), rel=1e-4)
 
 
+
+def _sampled_power(cfg, robot, g, z, times):
+    r = rd.simulate(cfg, robot=robot, gait=g, periods=1, sample_times=times, y0=[0.0, 0.0, *z])
+    p = np.asarray(r.series["tau"]) * np.diff(np.asarray(r.series["u"])[:, 2:], axis=1)  # p_k = tau_k theta_k+1'
+    return r, p, np.asarray(r.series["branch"])
+
+
+def test_the_power_parts_against_a_fine_quadrature_of_the_same_run(robot, baseline):
+    """The dense figures of a one-period run (Simpson per step, the steps split where a joint's
+    power changes sign) against the trapezoid rule on 8000 samples of the same run (the outputs
+    are interpolated: the steps do not depend on them), 1000 times finer around each branch
+    switch (where the torques jump).  Over one period of the cycle the trapezoid rule is
+    spectrally accurate for the smooth parts; it errs by |p'| h^2 / 8 at each kink of |p_k|
+    (|p'| < 40 W/s, h = T/8000, 8 kinks: 2e-7 relative) and by J h / 2000 at each jump
+    (J ~ 0.3 W): tolerance 1e-6.  Simpson's rule across the kinks (the core before the split)
+    was 2e-5 off."""
+    cfg, g, st = baseline
+    T = g.period
+    n = 8000
+    t = np.linspace(0.0, T, n + 1)
+    r, p, branch = _sampled_power(cfg, robot, g, st.z, t)
+    jumps = np.nonzero(branch[1:] != branch[:-1])[0]
+    assert len(jumps) >= 2  # the fluke stalls and recovers: the torques jump
+    t = np.unique(np.concatenate([t, *(np.linspace(t[j], t[j + 1], 1001)[1:-1] for j in jumps)]))
+    r, p, _ = _sampled_power(cfg, robot, g, st.z, t)
+    s = r.summary
+    assert 0 < s["mean_power"] < s["mean_positive_power"] < s["mean_absolute_power"]
+    for key, f in (("mean_power", p.sum(1)), ("mean_positive_power", np.maximum(p, 0).sum(1)),
+                   ("mean_absolute_power", np.abs(p).sum(1))):
+        assert s[key] == pytest.approx(np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(t)) / T, rel=1e-6), key
+    assert 2 * s["mean_positive_power"] - s["mean_absolute_power"] == pytest.approx(s["mean_power"], rel=1e-12)
+
 def test_the_study_point_summary_carries_them_with_units(cfg_fast):
     """The summary is the point's row (robodolphin.point.COLUMNS), the Floquet columns filled."""
     s = study.study_point(cfg_fast, 1.0, 0.0)["summary"]

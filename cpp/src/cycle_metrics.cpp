@@ -25,8 +25,10 @@ void dense_cycle_figures(const std::vector<CycleSpan>& segs, int joints, double 
   // and the middle of every step (Simpson's rule for the energy), then the
   // extrema refined on the interpolant (Brent) around the best samples.
   const int nj = joints, nq = cycle_extrema(nj);
-  const int nv = nq + kCycleIntegrals;
+  const int nv = cycle_value_count(nj), np = nq + kCycleIntegrals;  // np: joint 0's power
+  constexpr int kPositive = 1, kAbsolute = 2;  // the power's parts among the integrals (0: the power)
   std::vector<double> vals(segs.size() * 3 * nv);
+  std::vector<double> roots, probe(nv), a(nv), b(nv), c(nv);
   std::vector<double> best(nq, -std::numeric_limits<double>::infinity()), worst(nq, std::numeric_limits<double>::infinity());
   out.energy = out.positive_energy = out.absolute_energy = out.impulse_x = out.span = 0.0;
   out.impulse_y = out.impulse_z = 0.0;
@@ -43,8 +45,63 @@ void dense_cycle_figures(const std::vector<CycleSpan>& segs, int joints, double 
       value_at(i, sg.lo, v);
     value_at(i, sg.lo + 0.5 * w, v + nv);
     value_at(i, sg.hi, v + 2 * nv);
-    for (int m = 0; m < kCycleIntegrals; ++m)
-      *integral[m] += w / 6 * (v[nq + m] + 4 * v[nv + nq + m] + v[2 * nv + nq + m]);
+    // Where a joint's power p_k changes sign inside the step, max(p_k, 0) and |p_k| kink there
+    // and Simpson's rule across the kink errs by O(w^2): the crossings, located on the
+    // interpolant, split the step into pieces on which every part is smooth.
+    const double mid = sg.lo + 0.5 * w, tol = 1e-10 * T;
+    roots.clear();
+    for (int k = 0; k < nj && w > 0; ++k) {
+      auto pk = [&](double s) {
+        value_at(i, s, probe.data());
+        return probe[np + k];
+      };
+      const double p0 = v[np + k], p1 = v[nv + np + k], p2 = v[2 * nv + np + k];
+      if (p0 * p1 < 0) roots.push_back(bracket_root(pk, sg.lo, mid, p0, p1, tol));
+      if (p1 * p2 < 0) roots.push_back(bracket_root(pk, mid, sg.hi, p1, p2, tol));
+      const double curv = p0 - 2 * p1 + p2;
+      if (p0 * p1 > 0 && p1 * p2 > 0 && curv != 0) {
+        // One sign at the three nodes: two crossings inside show as the parabola through
+        // them reaching the other sign between; the interpolant there decides.
+        const double vertex = mid + 0.25 * w * (p0 - p2) / curv;
+        const double peak = p1 - (p2 - p0) * (p2 - p0) / (8 * curv);
+        if (vertex > sg.lo && vertex < sg.hi && (peak > 0) != (p1 > 0)) {
+          const double pv = pk(vertex);
+          if (pv * p1 < 0) {
+            roots.push_back(bracket_root(pk, sg.lo, vertex, p0, pv, tol));
+            roots.push_back(bracket_root(pk, vertex, sg.hi, pv, p2, tol));
+          }
+        }
+      }
+    }
+    roots.erase(std::remove_if(roots.begin(), roots.end(), [&](double r) { return !(r > sg.lo && r < sg.hi); }),
+                roots.end());
+    std::sort(roots.begin(), roots.end());
+    roots.erase(std::unique(roots.begin(), roots.end()), roots.end());
+    double split_abs = 0.0;  // |p|'s integral over the pieces
+    if (!roots.empty()) {
+      std::copy(v, v + nv, a.begin());
+      double s0 = sg.lo;
+      for (std::size_t j = 0; j <= roots.size(); ++j) {
+        const double s1 = j < roots.size() ? roots[j] : sg.hi;
+        if (j < roots.size())
+          value_at(i, s1, b.data());
+        else
+          std::copy(v + 2 * nv, v + 3 * nv, b.begin());
+        value_at(i, s0 + 0.5 * (s1 - s0), c.data());
+        split_abs += (s1 - s0) / 6 * (a[nq + kAbsolute] + 4 * c[nq + kAbsolute] + b[nq + kAbsolute]);
+        a.swap(b);
+        s0 = s1;
+      }
+    }
+    double step[kCycleIntegrals];
+    for (int m = 0; m < kCycleIntegrals; ++m) step[m] = w / 6 * (v[nq + m] + 4 * v[nv + nq + m] + v[2 * nv + nq + m]);
+    if (!roots.empty()) {
+      // max(p, 0) = (|p| + p) / 2 joint by joint, and p is smooth: the positive part from the
+      // two, so that P = 2 P+ - P_abs holds to rounding as without a split.
+      step[kAbsolute] = split_abs;
+      step[kPositive] = 0.5 * (split_abs + step[0]);
+    }
+    for (int m = 0; m < kCycleIntegrals; ++m) *integral[m] += step[m];
     out.span += w;
     for (int j = 0; j < 3; ++j)
       for (int q = 0; q < nq; ++q) {

@@ -42,10 +42,13 @@ struct CycleSpan {
 // The values the figures take at one instant: first those whose extrema are wanted, tau_k,
 // -tau_k (k < joints), |alpha|, y_tip, -y_tip (cycle_extrema(joints) of them), then those
 // integrated: the joint power, its positive and absolute parts, the switched load's x, y and z
-// force in N (kCycleIntegrals of them).  Each integral and extremum is summed or refined on its
-// own, so adding one leaves the others' values bit for bit.
+// force in N (kCycleIntegrals of them), last each joint's power p_k (joints of them: where one
+// changes sign inside a step, max(p_k, 0) and |p_k| kink there and the parts' quadrature splits
+// the step).  Each integral and extremum is summed or refined on its own, so adding one leaves
+// the others' values bit for bit.
 constexpr int kCycleIntegrals = 6;
 inline int cycle_extrema(int joints) { return 2 * joints + 3; }
+inline int cycle_value_count(int joints) { return cycle_extrema(joints) + kCycleIntegrals + joints; }
 
 // The figures of merit's values (docs/model.md §8) of the planar chain: the trailing tip's y
 // (and -y, for its extrema), the joint power's positive and absolute parts and the fluke's x force.
@@ -81,11 +84,15 @@ void cycle_values(const Dyn& d, double* v) {
   double* w = v + cycle_extrema(nj);
   w[0] = d.joint_power();
   merit_values(d, v + 2 * nj + 1, w + 1);
+  for (int k = 0; k < nj; ++k) w[kCycleIntegrals + k] = d.joint_power_of(k);
 }
 
 // The figures from the spans' interpolants: value_at(i, s, v) fills cycle_values at time s of
 // span i (the driver evaluates its dense output there).  Simpson's rule per step for the
-// energy; extrema from the step's three samples, refined by Brent on the interpolant.
+// integrals, the power's positive and absolute parts on the pieces of a step between the sign
+// changes of the joints' powers (located by Brent on the interpolant: Simpson across the kink
+// of |p_k| errs by O(h^2), 1e-5 of P_abs at the default tolerance); extrema from the step's
+// three samples, refined by Brent on the interpolant.
 void dense_cycle_figures(const std::vector<CycleSpan>& segs, int joints, double T,
                          const std::function<void(std::size_t, double, double*)>& value_at, CycleFigures& out);
 

@@ -88,6 +88,8 @@ class Dynamics {
   double joint_power() const;      // sum tau_k theta_(k+1)'
   // The joint power's parts joint by joint: sum_k max(tau_k theta_(k+1)', 0) and sum_k |tau_k theta_(k+1)'|, W.
   void joint_power_parts(double& positive, double& absolute) const;
+  // Joint k's power tau_k theta_(k+1)' alone, W (the figures split a step where it changes sign).
+  double joint_power_of(int k) const { return tau_[k] * (u_[3 + k] - u_[2 + k]); }
   // The switched load's force at the last evaluation (the blend while sliding), frame N, N.
   hydro::Vec2 switched_force() const { return sw_.force; }
   // The lateral (y) position of the chain's trailing tip J_N at the last evaluation, m.

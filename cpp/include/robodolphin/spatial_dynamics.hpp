@@ -98,6 +98,8 @@ class SpatialDynamics {
   double joint_power() const;      // sum tau_k theta_(k+1)'
   // The joint power's positive and absolute parts joint by joint: sum max(p_k, 0), sum |p_k|.
   void joint_power_parts(double& positive, double& absolute) const;
+  // Joint k's power tau_k theta_k' alone, W (the figures split a step where it changes sign).
+  double joint_power_of(int k) const { return tau_[k] * u_[6 + k]; }
   // The switched load's (the fluke's) force of the last evaluation, in N.
   Vec3 switched_force_n() const;
   double load_power() const;       // sum F_i . v_Hi + T_i . w_i
