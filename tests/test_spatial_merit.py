@@ -42,12 +42,12 @@ def solve(cfg):
 @pytest.mark.parametrize("k, psi", [(1.0, 0.0), (1.4, 30.0)])
 def test_a_pitch_only_spatial_chain_gives_the_planar_figures(k, psi):
     """At the default tolerances the two models agree to 1e-6 in speed and torques
-    (test_spatial_sim.py), and so do the smooth figures (the fluke's mean force, Froude's eta).
-    The joint power's parts are kinked where tau_k theta_k' changes sign, and there Simpson's rule
-    on a step of width h errs by about |p'| h^2 / 8: with |p'| ~ 2 pi / T W, h ~ T / 240 (the
-    default tolerances' steps) and six kinks per period, 1e-4 W of 1.2 W; the two models' steps
-    differ, so the bound is 2e-4 relative.  The tip's excursion adds the 1000 samples' bound (5e-6)
-    and the tilt of the mean velocity by the cycle's vertical drift d_y / d_x."""
+    (test_spatial_sim.py), and so do the smooth figures (the fluke's mean force, Froude's eta)
+    and the joint power's parts: they are kinked where tau_k theta_k' changes sign, and the
+    quadrature splits a step there (Simpson's rule across the kink erred by |p'| h^2 / 8, 4e-5
+    relative here with the two models' different steps; 1e-8 with the split).  The tip's
+    excursion adds the 1000 samples' bound (5e-6) and the tilt of the mean velocity by the
+    cycle's vertical drift d_y / d_x."""
     planar_cfg = rd.load_config()
     planar = rd.config_robot(planar_cfg)
     spatial = rd.config_robot(spatial_cfg(("pitch",) * 3))
@@ -58,8 +58,8 @@ def test_a_pitch_only_spatial_chain_gives_the_planar_figures(k, psi):
     sb = _core.steady_state(planar, g, guess=list(b.y_end[2:]))
     assert sa.status != "failed" and sb.status != "failed", (sa.message, sb.message)
     bound = 1e-6
-    assert sa.mean_positive_power == pytest.approx(sb.mean_positive_power, rel=2e-4)
-    assert sa.mean_absolute_power == pytest.approx(sb.mean_absolute_power, rel=2e-4)
+    assert sa.mean_positive_power == pytest.approx(sb.mean_positive_power, rel=bound)
+    assert sa.mean_absolute_power == pytest.approx(sb.mean_absolute_power, rel=bound)
     fx, fy, fz = sa.fluke_force
     assert fx == pytest.approx(sb.fluke_thrust, rel=bound) and abs(fz) < 1e-12 * abs(fx)
     tilt = abs(sa.displacement[1] / sa.displacement[0])
