@@ -151,7 +151,7 @@ def test_a_spatial_run_reports_its_last_periods_figures_along_its_own_direction(
     cfg, robot, g, st = turns[1]
     run = rd.simulate(cfg, robot=robot, periods=1, samples_per_period=400, y0=list(st.y0)).summary
     for name in ("mean_positive_power", "mean_absolute_power"):
-        assert run[name] == pytest.approx(getattr(st, name), rel=2e-4), name  # the kinks' Simpson error (above)
+        assert run[name] == pytest.approx(getattr(st, name), rel=1e-5), name  # as the smooth force (8e-8 here)
     assert run["fluke_thrust"] == pytest.approx(st.fluke_thrust, rel=1e-5)
     assert run["tip_excursion"] == pytest.approx(st.tip_excursion, rel=3e-5)
     cv = _core.simulate(robot, g, periods=1, samples_per_period=100, y0=list(st.y0), integrator="cvode")
