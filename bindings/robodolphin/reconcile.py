@@ -298,9 +298,8 @@ def run(cfg: dict, out: str | None, *, size: str = "default", jobs: int = 1, pro
         names: Sequence[str] | None = None, argv=None, write: bool = True, concurrent: bool | None = None) -> dict:
     """Every reading's features; with ``out``: the sweeps under it and reconcile.csv/.json/.md.
 
-    ``concurrent`` (default on; a quick run of the 17 readings on the paper's robot, 5 periods, 2
-    threads: 38.8 s one at a time, 24.1 s two at a time, the same numbers): with ``jobs`` >= 2 and
-    several readings, up to ``reconcile_pool.MAX_READING_WORKERS``
+    ``concurrent`` (default on; 17 quick readings, 2 threads: 38.8 s one at a time, 24.1 s two at a
+    time): with ``jobs`` >= 2 and several readings, up to ``reconcile_pool.MAX_READING_WORKERS``
     readings run at a time, each in a spawned process (so a script calling this needs the ``if
     __name__ == "__main__":`` guard that ``multiprocessing`` asks for); the numbers are those of one
     reading at a time."""
