@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -18,6 +19,29 @@
 #include "system.hpp"
 
 namespace robodolphin {
+
+// A control step's verdict after its integration (ok: it reached t0 + dt): a step that ended on a
+// non-finite chain state (the first n entries) failed too.  A failed step's info carries one message
+// naming the stepper (label) and the time reached, and no steps; the caller restores its state.
+inline bool control_step_verdict(bool ok, const std::vector<double>& state, int n, double t_end,
+                                 const std::string& label, std::string& why, double& when, StepInfo& info) {
+  if (ok)
+    for (int i = 0; i < n; ++i)
+      if (!std::isfinite(state[i])) {
+        ok = false;
+        why = "non-finite state";
+        when = t_end;
+      }
+  if (!ok) {
+    std::ostringstream os;
+    os.precision(10);
+    os << "control step (" << label << "): " << why << " at t = " << when << " s";
+    info.ok = false;
+    info.message = os.str();
+    info.steps = 0;
+  }
+  return ok;
+}
 
 // Advances state (size entries) from t by dt.  h: the step size, carried in and out.  Returns false
 // with why and when on a failure (state untouched then).

@@ -196,20 +196,7 @@ StepInfo CpgStepper::step(const double* action) {
   auto deriv = [&m](const std::vector<double>& s, std::vector<double>& ds, double tt) { return m.deriv(s, ds, tt); };
   bool ok = dopri5_control_step(m.sys, m.method, deriv, m.y, m.n + kWork, m.t, m.opt.dt, m.opt.max_step,
                                 m.opt.max_steps, m.h, info, why, when);
-  if (ok)
-    for (int i = 0; i < m.n; ++i)
-      if (!std::isfinite(m.y[i])) {
-        ok = false;
-        why = "non-finite state";
-        when = m.t + m.opt.dt;
-      }
-  if (!ok) {
-    std::ostringstream os;
-    os.precision(10);
-    os << "control step (cpg): " << why << " at t = " << when << " s";
-    info.ok = false;
-    info.message = os.str();
-    info.steps = 0;
+  if (!control_step_verdict(ok, m.y, m.n, m.t + m.opt.dt, "cpg", why, when, info)) {
     m.y = m.saved;
     m.sys.regime = regime0;
     m.sys.surface = surface0;

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "floquet_fill.hpp"
 #include "robodolphin/floquet.hpp"
 #include "robodolphin/integrator.hpp"
 #include "robodolphin/simulate.hpp"
@@ -116,28 +117,18 @@ void add_floquet(const SpatialRobot& robot, const FourierGait& gait, const Stead
   fo.rtol = so.floquet_rtol;
   fo.atol = so.floquet_atol;
   QuotientMap fm(robot, gait, fo);
-  try {
-    // z + (P(z) - z) with the angles' differences wrapped: P continuous in z across +-pi.
-    out.monodromy = monodromy(
-        [&fm](const double* a, double* b) {
-          const Z za = Eigen::Map<const Z>(a);
-          Z d = fm(za) - za;
-          d[0] = std::remainder(d[0], 2.0 * M_PI);
-          d[1] = std::remainder(d[1], 2.0 * M_PI);
-          const Z P = za + d;
-          std::copy(P.data(), P.data() + kZ, b);
-        },
-        out.z, so.floquet_step);
-    const Floquet f = floquet_multipliers(out.monodromy, kZ, so.floquet_margin);
-    out.floquet_modulus = f.modulus;
-    out.floquet_angle = f.angle;
-    out.floquet_max_modulus = f.max_modulus;
-    out.stability = f.stability;
-  } catch (const SimulationError& e) {
-    if (so.cancel && so.cancel->load()) throw;
-    out.monodromy.clear();
-    out.message = std::string("no Floquet multipliers: ") + e.what();
-  }
+  // z + (P(z) - z) with the angles' differences wrapped: P continuous in z across +-pi.
+  set_floquet(
+      out,
+      [&fm](const double* a, double* b) {
+        const Z za = Eigen::Map<const Z>(a);
+        Z d = fm(za) - za;
+        d[0] = std::remainder(d[0], 2.0 * M_PI);
+        d[1] = std::remainder(d[1], 2.0 * M_PI);
+        const Z P = za + d;
+        std::copy(P.data(), P.data() + kZ, b);
+      },
+      kZ, so);
   out.floquet_rhs_evals = fm.rhs_evals;
 }
 

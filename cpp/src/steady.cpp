@@ -9,6 +9,7 @@
 #include <Eigen/Dense>
 
 #include "robodolphin/cpg.hpp"
+#include "floquet_fill.hpp"
 #include "robodolphin/floquet.hpp"
 #include "robodolphin/integrator.hpp"
 #include "section.hpp"
@@ -115,23 +116,13 @@ void add_floquet(const Robot& robot, const FourierGait& gait, const SteadyOption
   fo.rtol = so.floquet_rtol;
   fo.atol = so.floquet_atol;
   PeriodMap<NZ> fm(robot, gait, fo, nz);
-  try {
-    out.monodromy = monodromy(
-        [&fm, nz](const double* a, double* b) {
-          const Vec P = fm.map(Eigen::Map<const Vec>(a, nz));
-          std::copy(P.data(), P.data() + nz, b);
-        },
-        out.z, so.floquet_step);
-    const Floquet f = floquet_multipliers(out.monodromy, nz, so.floquet_margin);
-    out.floquet_modulus = f.modulus;
-    out.floquet_angle = f.angle;
-    out.floquet_max_modulus = f.max_modulus;
-    out.stability = f.stability;
-  } catch (const SimulationError& e) {
-    if (so.cancel && so.cancel->load()) throw;
-    out.monodromy.clear();
-    out.message = std::string("no Floquet multipliers: ") + e.what();
-  }
+  set_floquet(
+      out,
+      [&fm, nz](const double* a, double* b) {
+        const Vec P = fm.map(Eigen::Map<const Vec>(a, nz));
+        std::copy(P.data(), P.data() + nz, b);
+      },
+      nz, so);
   out.floquet_rhs_evals = fm.rhs_evals;
 }
 

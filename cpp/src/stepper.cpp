@@ -262,20 +262,7 @@ StepInfo TorqueStepper::step(const double* tau_in) {
     ok = m.dopri5(m.fixed_method, info, why, when);
   else
     ok = m.dopri5(m.method, info, why, when);
-  if (ok)
-    for (int i = 0; i < m.n; ++i)
-      if (!std::isfinite(m.y[i])) {
-        ok = false;
-        why = "non-finite state";
-        when = m.t + m.opt.dt;
-      }
-  if (!ok) {
-    std::ostringstream os;
-    os.precision(10);
-    os << "control step (" << m.opt.integrator << "): " << why << " at t = " << when << " s";
-    info.ok = false;
-    info.message = os.str();
-    info.steps = 0;
+  if (!control_step_verdict(ok, m.y, m.n, m.t + m.opt.dt, m.opt.integrator, why, when, info)) {
     m.y = m.saved;
     m.sys.regime = regime0;
     m.sys.surface = surface0;
