@@ -16,7 +16,7 @@ mkdir -p "$work"
   for d in "$here"/generated/links*/; do n="$(basename "$d")"; printf ' RD_MODEL(%s)' "${n#links}"; done
   echo
 } > "$work/rd_models.inc"
-sources=("$here"/cpp/src/*.cpp "$here"/cpp/src/loads/*.cpp "$here"/cpp/src/integrators/*.cpp
+sources=("$here"/cpp/src/*.cpp "$here"/cpp/src/*/*.cpp  # every source of the core, subfolders too
          "$here"/generated/links*/links*.cpp "$here/scripts/sundials_check.cpp")
 build() {  # build VERSION EXTRA_FLAGS...: objects into $work/VERSION
   local v="$1"; shift
