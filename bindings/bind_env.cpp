@@ -9,6 +9,26 @@
 namespace robodolphin::bind {
 namespace {
 
+// A batch's lane reset from Python (the lane checked, y of the lane's state size) and every lane's
+// state as one (lanes, n) array: the torque and the CPG batches alike.
+template <class Batch>
+void reset_lane(Batch& b, int lane, const Array& y) {
+  if (lane < 0 || lane >= b.lanes())
+    throw std::invalid_argument("lane must be in [0, " + std::to_string(b.lanes() - 1) + "], got " +
+                                std::to_string(lane));
+  auto yv = vec(y, b.lane(lane).state_size(), "y");
+  b.lane(lane).reset(yv.data());
+}
+
+template <class Batch>
+py::array_t<double> lane_states(Batch& b) {
+  const int B = b.lanes(), n = b.lane(0).state_size();
+  py::array_t<double> a({B, n});
+  double* out = a.mutable_data();
+  for (int i = 0; i < B; ++i) std::copy_n(b.lane(i).state().data(), n, out + static_cast<std::size_t>(i) * n);
+  return a;
+}
+
 StepperOptions options(double dt, const std::vector<double>& torque_limit, double rtol, double atol, double max_step,
                        long max_steps, const std::string& integrator, int substeps, double joint_limit,
                        double k_stop, double c_stop, double c_joint) {
@@ -168,23 +188,8 @@ void bind_env(py::module_& m) {
       .def_property_readonly("lanes", &StepperBatch::lanes)
       .def_property_readonly("joints", [](StepperBatch& b) { return b.lane(0).joints(); })
       .def_property_readonly("state_size", [](StepperBatch& b) { return b.lane(0).state_size(); })
-      .def("reset",
-           [](StepperBatch& b, int lane, const Array& y) {
-             if (lane < 0 || lane >= b.lanes())
-               throw std::invalid_argument("lane must be in [0, " + std::to_string(b.lanes() - 1) + "], got " +
-                                           std::to_string(lane));
-             auto yv = vec(y, b.lane(lane).state_size(), "y");
-             b.lane(lane).reset(yv.data());
-           },
-           py::arg("lane"), py::arg("y"))
-      .def("states",
-           [](StepperBatch& b) {
-             const int B = b.lanes(), n = b.lane(0).state_size();
-             py::array_t<double> a({B, n});
-             double* out = a.mutable_data();
-             for (int i = 0; i < B; ++i) std::copy_n(b.lane(i).state().data(), n, out + static_cast<std::size_t>(i) * n);
-             return a;
-           },
+      .def("reset", &reset_lane<StepperBatch>, py::arg("lane"), py::arg("y"))
+      .def("states", &lane_states<StepperBatch>,
            "(lanes, 2 (N + 2)): each lane's (q, u)")
       .def("alpha",
            [](StepperBatch& b) {
@@ -301,23 +306,8 @@ void bind_env(py::module_& m) {
            py::arg("max_steps") = 100000, py::keep_alive<1, 2>())
       .def_property_readonly("lanes", &CpgStepperBatch::lanes)
       .def_property_readonly("state_size", [](CpgStepperBatch& b) { return b.lane(0).state_size(); })
-      .def("reset",
-           [](CpgStepperBatch& b, int lane, const Array& y) {
-             if (lane < 0 || lane >= b.lanes())
-               throw std::invalid_argument("lane must be in [0, " + std::to_string(b.lanes() - 1) + "], got " +
-                                           std::to_string(lane));
-             auto yv = vec(y, b.lane(lane).state_size(), "y");
-             b.lane(lane).reset(yv.data());
-           },
-           py::arg("lane"), py::arg("y"))
-      .def("states",
-           [](CpgStepperBatch& b) {
-             const int B = b.lanes(), n = b.lane(0).state_size();
-             py::array_t<double> a({B, n});
-             double* out = a.mutable_data();
-             for (int i = 0; i < B; ++i) std::copy_n(b.lane(i).state().data(), n, out + static_cast<std::size_t>(i) * n);
-             return a;
-           })
+      .def("reset", &reset_lane<CpgStepperBatch>, py::arg("lane"), py::arg("y"))
+      .def("states", &lane_states<CpgStepperBatch>)
       .def("observations",
            [](CpgStepperBatch& b) {
              const int B = b.lanes(), O = b.lane(0).observation_size();

@@ -20,6 +20,15 @@
 
 namespace robodolphin {
 
+// A stepper's reset: the chain's n state entries from y0 (finite, else std::invalid_argument),
+// the step's quadratures after them zeroed.
+inline void load_state(std::vector<double>& state, int n, const double* y0) {
+  for (int i = 0; i < n; ++i)
+    if (!std::isfinite(y0[i])) throw std::invalid_argument("the state must be finite (got NaN/inf)");
+  std::copy(y0, y0 + n, state.begin());
+  std::fill(state.begin() + n, state.end(), 0.0);
+}
+
 // A control step's verdict after its integration (ok: it reached t0 + dt): a step that ended on a
 // non-finite chain state (the first n entries) failed too.  A failed step's info carries one message
 // naming the stepper (label) and the time reached, and no steps; the caller restores its state.

@@ -127,10 +127,7 @@ const Cpg& CpgStepper::drive_cpg() const { return *impl_->held; }
 
 void CpgStepper::reset(const double* y0) {
   Impl& m = *impl_;
-  for (int i = 0; i < m.n; ++i)
-    if (!std::isfinite(y0[i])) throw std::invalid_argument("the state must be finite (got NaN/inf)");
-  std::copy(y0, y0 + m.n, m.y.begin());
-  std::fill(m.y.begin() + m.n, m.y.end(), 0.0);
+  load_state(m.y, m.n, y0);
   m.t = 0.0;
   m.h = m.initial_step();
   if (m.held != m.base) {

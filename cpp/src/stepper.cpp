@@ -156,10 +156,7 @@ double TorqueStepper::time() const { return impl_->t; }
 
 void TorqueStepper::reset(const double* y0) {
   Impl& m = *impl_;
-  for (int i = 0; i < m.n; ++i)
-    if (!std::isfinite(y0[i])) throw std::invalid_argument("the state must be finite (got NaN/inf)");
-  std::copy(y0, y0 + m.n, m.y.begin());
-  std::fill(m.y.begin() + m.n, m.y.end(), 0.0);
+  load_state(m.y, m.n, y0);
   m.t = 0.0;
   m.h = m.initial_step();
   std::fill(m.tau.begin(), m.tau.end(), 0.0);
