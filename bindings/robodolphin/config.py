@@ -21,6 +21,7 @@ import dataclasses
 import functools
 import json
 import math
+import numbers
 import os
 import tomllib
 from typing import Any, Iterable
@@ -47,6 +48,18 @@ DRAWING_KEYS = tuple(k.name for k in schema.KEYS.values() if k.drawing)
 _ROBOT_KEYS = tuple(k.key for k in schema.KEYS.values() if k.core == "body")
 
 _DEFAULT = schema.defaults()
+
+
+def check_number(name: str, value: Any, lo: float, hi: float, unit: str, lo_open: bool = False) -> float:
+    """``value`` as a float in [lo, hi] (or (lo, hi] with ``lo_open``), else one ConfigError line
+    naming ``name``, the range and its unit (a bool, a non-number or a non-finite value too; NumPy's
+    numbers are numbers)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
+        raise ConfigError(f"{name} must be a finite number ({unit}), got {value!r}")
+    v = float(value)
+    if not ((v > lo) if lo_open else (v >= lo)) or not v <= hi:
+        raise ConfigError(f"{name} must be in {'(' if lo_open else '['}{lo:g}, {hi:g}] {unit}, got {value!r}")
+    return v
 
 
 def default_config() -> dict[str, dict[str, Any]]:

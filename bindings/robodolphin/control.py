@@ -19,6 +19,8 @@ from . import _core
 from . import config as _config
 from .schema import ConfigError
 
+_check = _config.check_number
+
 LOOPS = ("speed-frequency", "speed-amplitude", "depth", "head-pitch", "heading")
 
 # Per loop: the setpoint's unit, the defaults (setpoints, gains, output limits, step time and run
@@ -46,14 +48,6 @@ class StepResponse:
     figures: dict[str, Any]
     settings: dict[str, Any]
     units: dict[str, str] = field(default_factory=dict)
-
-
-def _check(name: str, value: float, lo: float, hi: float, unit: str, lo_open: bool = False) -> float:
-    v = float(value)
-    ok = math.isfinite(v) and (v > lo if lo_open else v >= lo) and v <= hi
-    if not ok:
-        raise ConfigError(f"{name} must be in {'(' if lo_open else '['}{lo:g}, {hi:g}] {unit}, got {value!r}")
-    return v
 
 
 def step_response(cfg: dict | None = None, loop: str = "speed-frequency", *, before: float | None = None,

@@ -22,6 +22,8 @@ from . import config as _config
 from . import spatial as _spatial
 from .schema import ConfigError
 
+_check = _config.check_number
+
 # Tuned by hand on the report's turning robot (docs/model.md §19.4): kp in deg of bias per deg of
 # heading error, ki per second as well; the bias limits in deg.  The plant integrates (a held
 # bias is a steady turn, rd.turn), so a P law has no steady error: ki defaults to 0.
@@ -30,15 +32,6 @@ DEFAULTS: dict[str, Any] = dict(before=0.0, after=45.0, kp=0.4, ki=0.0, kd=0.2, 
 MAX_GAIN = 100.0        # kp (deg/deg), ki (1/s) and kd (s) in [0, 100]
 MAX_BIAS_DEG = 60.0     # the bias limits within [-60, 60] deg
 MAX_STEP_DEG = 180.0    # |after - before| <= 180 deg (a larger step is the smaller one the other way)
-
-
-def _check(name: str, value: Any, lo: float, hi: float, unit: str, lo_open: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ConfigError(f"{name} must be a finite number ({unit}), got {value!r}")
-    v = float(value)
-    if not ((v > lo) if lo_open else (v >= lo)) or not v <= hi:
-        raise ConfigError(f"{name} must be in {'(' if lo_open else '['}{lo:g}, {hi:g}] {unit}, got {value!r}")
-    return v
 
 
 def heading_config(cfg: dict) -> tuple[dict, int]:
